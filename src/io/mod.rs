@@ -1,0 +1,6 @@
+//! Import and export: mesh files (OBJ, PLY, STL) from bytes, the project file, the report, and
+//! the exports (panels OBJ, schedule CSV, GLB).
+
+pub mod error;
+pub mod project;
+pub mod report;

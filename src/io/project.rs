@@ -1,0 +1,156 @@
+//! The project file (`*.paneling.json`): load and save, with errors that name the field or line.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::error::{ErrorKind, InputError};
+use crate::cost::CostSpec;
+
+/// A mesh in the project's inline form.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceJson {
+    pub vertices: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// The layout (curve network) in the project's inline form.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LayoutJson {
+    pub vertices: Vec<[f64; 3]>,
+    pub faces: Vec<Vec<u32>>,
+    #[serde(default)]
+    pub sharp_edges: Vec<[u32; 2]>,
+}
+
+/// Quality thresholds, in millimetres and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Thresholds {
+    pub kink_deg: f64,
+    pub divergence_mm: f64,
+    pub deviation_mm: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds { kink_deg: 1.0, divergence_mm: 3.0, deviation_mm: 50.0 }
+    }
+}
+
+/// Importance (adaptive quality) settings.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImportanceJson {
+    #[serde(default)]
+    pub paths: Vec<Vec<[f64; 3]>>,
+    #[serde(default)]
+    pub occluders: Vec<SurfaceJson>,
+    #[serde(default = "default_kink_min")]
+    pub kink_min_deg: f64,
+    #[serde(default = "default_kink_max")]
+    pub kink_max_deg: f64,
+    /// Eye height above the path points, in `units` (the path points are on the ground).
+    #[serde(default)]
+    pub eye_height: f64,
+    /// Explicit per-layout-vertex importance in [0, 1]; replaces the paths when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub importance_values: Option<Vec<f64>>,
+}
+
+fn default_kink_min() -> f64 {
+    1.0
+}
+fn default_kink_max() -> f64 {
+    6.0
+}
+
+/// The whole project document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Project {
+    pub format: String,
+    pub version: u32,
+    #[serde(default = "default_units")]
+    pub units: String,
+    pub surface: SurfaceJson,
+    pub layout: LayoutJson,
+    #[serde(default)]
+    pub thresholds: Thresholds,
+    #[serde(default)]
+    pub costs: CostSpec,
+    #[serde(default = "default_types")]
+    pub types: Vec<String>,
+    #[serde(default = "default_seam_samples")]
+    pub seam_samples: usize,
+    #[serde(default)]
+    pub sharp_auto_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub importance: Option<ImportanceJson>,
+    /// Explicit per-layout-vertex importance at the top level (SPEC section 1 allows it here too).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub importance_values: Option<Vec<f64>>,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_units() -> String {
+    "m".into()
+}
+fn default_seam_samples() -> usize {
+    8
+}
+/// The analytic types enabled by default.
+pub fn default_types() -> Vec<String> {
+    ["plane", "cylinder", "paraboloid", "torus", "cubic", "cone"].iter().map(|s| s.to_string()).collect()
+}
+
+impl Project {
+    /// A project around the given meshes with default settings.
+    pub fn new(surface: SurfaceJson, layout: LayoutJson) -> Self {
+        Project {
+            format: "paneling-project".into(),
+            version: 1,
+            units: default_units(),
+            surface,
+            layout,
+            thresholds: Thresholds::default(),
+            costs: CostSpec::default(),
+            types: default_types(),
+            seam_samples: 8,
+            sharp_auto_deg: None,
+            importance: None,
+            importance_values: None,
+            seed: 0,
+        }
+    }
+
+    /// Parses a project from bytes; `file` names it in error messages.
+    pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Project, InputError> {
+        if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+            return Err(InputError::file(file, ErrorKind::Empty, "the file is empty"));
+        }
+        let p: Project = serde_json::from_slice(bytes).map_err(|e| {
+            let kind = if e.is_eof() { ErrorKind::Truncated } else { ErrorKind::Syntax };
+            let msg = if e.is_eof() { format!("the file ends too early ({e})") } else { e.to_string() };
+            InputError::line(file, e.line(), kind, msg)
+        })?;
+        if p.format != "paneling-project" {
+            return Err(InputError::element(file, "format", ErrorKind::Syntax,
+                format!("expected \"paneling-project\", found {:?}", p.format)));
+        }
+        if p.version != 1 {
+            return Err(InputError::element(file, "version", ErrorKind::OutOfRange,
+                format!("version {} is not supported (this program reads version 1)", p.version)));
+        }
+        Ok(p)
+    }
+
+    /// Serialises the project (pretty JSON).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("project serialises")
+    }
+
+    pub fn surface_vertices(&self) -> Vec<DVec3> {
+        self.surface.vertices.iter().map(|v| DVec3::from_array(*v)).collect()
+    }
+    pub fn layout_vertices(&self) -> Vec<DVec3> {
+        self.layout.vertices.iter().map(|v| DVec3::from_array(*v)).collect()
+    }
+}

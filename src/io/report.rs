@@ -1,0 +1,106 @@
+//! The report (`REPORT.json`, SPEC section 6): the serde model of a paneling result.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::cost::CostTable;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReportThresholds {
+    pub kink_deg: f64,
+    pub divergence_mm: f64,
+    pub deviation_mm: f64,
+    pub sharp_auto_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MoldEntry {
+    pub id: usize,
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub params: BTreeMap<String, f64>,
+    pub panel_count: usize,
+    pub extent_min: [f64; 3],
+    pub extent_max: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PanelEntry {
+    pub id: usize,
+    pub segment: usize,
+    pub mold: usize,
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Row-major; maps mold coordinates to world.
+    pub rotation: [[f64; 3]; 3],
+    pub translation: [f64; 3],
+    pub area_m2: f64,
+    pub max_divergence_mm: f64,
+    pub max_kink_deg: f64,
+    pub max_deviation_mm: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeamEntry {
+    pub vertices: [u32; 2],
+    pub panels: [usize; 2],
+    pub sharp: bool,
+    pub sharp_source: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kink_limit_deg: Option<Vec<f64>>,
+    pub curve_points: Vec<[f64; 3]>,
+    pub points_i: Vec<[f64; 3]>,
+    pub points_j: Vec<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub molds_by_type: BTreeMap<String, usize>,
+    pub panels_by_type: BTreeMap<String, usize>,
+    pub max_divergence_mm: f64,
+    pub max_kink_deg: f64,
+    pub max_kink_sharp_deg: f64,
+    pub max_deviation_mm: f64,
+    pub violations: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub format: String,
+    pub version: u32,
+    pub units: String,
+    pub thresholds: ReportThresholds,
+    pub cost_table: CostTable,
+    pub total_cost: f64,
+    pub all_custom_cost: f64,
+    pub savings: f64,
+    pub valid: bool,
+    pub molds: Vec<MoldEntry>,
+    pub panels: Vec<PanelEntry>,
+    pub seam_samples: usize,
+    pub seams: Vec<SeamEntry>,
+    pub interior_points: Vec<Vec<[f64; 3]>>,
+    pub summary: Summary,
+    /// Stage timings; `total` always present.
+    pub seconds: BTreeMap<String, f64>,
+    /// Human-readable findings (e.g. seams where the surface itself kinks). Not in SPEC's
+    /// example but allowed: outside checks ignore unknown fields.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub messages: Vec<String>,
+}
+
+impl Report {
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("report serialises")
+    }
+    pub fn from_json(file: &str, text: &[u8]) -> Result<Report, crate::io::error::InputError> {
+        use crate::io::error::{ErrorKind, InputError};
+        let r: Report = serde_json::from_slice(text)
+            .map_err(|e| InputError::line(file, e.line(), ErrorKind::Syntax, e.to_string()))?;
+        if r.format != "paneling-report" {
+            return Err(InputError::element(file, "format", ErrorKind::Syntax, format!("expected \"paneling-report\", found {:?}", r.format)));
+        }
+        Ok(r)
+    }
+}

@@ -1,0 +1,11 @@
+//! Paneling: cost-optimised paneling of architectural freeform surfaces.
+//!
+//! Data flows one way: [`io`] loads → [`geom`] builds seams and samples → [`molds`] fits →
+//! [`solve`] chooses the mold depot and optimises → [`quality`] verifies → [`io`] exports, and
+//! on the web `web` hands the result to the renderer.
+
+pub mod cost;
+pub mod geom;
+pub mod io;
+
+pub use io::error::{Error, ErrorKind, InputError, Result};
