@@ -4,8 +4,14 @@
 //! [`solve`] chooses the mold depot and optimises → [`quality`] verifies → [`io`] exports, and
 //! on the web `web` hands the result to the renderer.
 
+pub mod clock;
 pub mod cost;
 pub mod geom;
 pub mod io;
+pub mod molds;
+pub mod problem;
+pub mod quality;
+pub mod solution;
+pub mod solve;
 
 pub use io::error::{Error, ErrorKind, InputError, Result};

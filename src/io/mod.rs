@@ -4,3 +4,5 @@
 pub mod error;
 pub mod project;
 pub mod report;
+pub mod report_build;
+pub mod export;

@@ -1,0 +1,124 @@
+//! Sampling: seam curve points (the layout chord projected onto F) and interior samples of
+//! each segment (a fan triangulation around the projected centroid), with reference normals.
+//!
+//! The same fan parameterisation gives each panel's triangle mesh for export and rendering:
+//! a point of the fan is mapped onto a panel by projecting it onto the panel's surface.
+
+use glam::DVec3;
+
+use super::{Layout, Surface};
+
+/// Nudges a query toward the segment so a point on a crease takes the normal of the segment's side.
+const SIDE_NUDGE: f64 = 1e-4;
+
+/// The smooth normal of F at `p` (a point on F), seen from the side of `toward`.
+pub fn normal_on_side(surface: &Surface, p: DVec3, toward: DVec3) -> DVec3 {
+    let d = toward - p;
+    let len = d.length();
+    if len < 1e-12 {
+        return surface.closest(p).normal;
+    }
+    let h = surface.closest(p + d * (SIDE_NUDGE * (len.min(1.0) / len)));
+    let bary = surface.barycentric(h.triangle, p);
+    surface.smooth_normal(h.triangle, bary)
+}
+
+/// Curve points of one layout edge: `n` chord samples (endpoints included) projected onto F.
+pub fn edge_curve_points(surface: &Surface, a: DVec3, b: DVec3, n: usize) -> Vec<DVec3> {
+    (0..n)
+        .map(|k| {
+            let t = if n == 1 { 0.5 } else { k as f64 / (n - 1) as f64 };
+            surface.closest(a.lerp(b, t)).point
+        })
+        .collect()
+}
+
+/// The fan parameterisation of a segment: its projected centre and corners.
+#[derive(Debug, Clone)]
+pub struct Fan {
+    pub centre: DVec3,
+    pub corners: Vec<DVec3>,
+}
+
+impl Fan {
+    pub fn new(surface: &Surface, layout: &Layout, face: usize) -> Fan {
+        let corners = layout.face_points(face);
+        let c = corners.iter().copied().sum::<DVec3>() / corners.len() as f64;
+        Fan { centre: surface.closest(c).point, corners }
+    }
+
+    /// Fan resolution giving at least `target` interior samples.
+    pub fn resolution_for(&self, target: usize) -> usize {
+        let n = self.corners.len();
+        (2..64).find(|&m| n * m * (m - 1) / 2 + 1 >= target).unwrap_or(64)
+    }
+
+    /// Interior points (chord space, not yet on F): the centre plus a barycentric grid of
+    /// resolution `m` in each fan triangle, excluding the outer edges.
+    pub fn interior_chord_points(&self, m: usize) -> Vec<DVec3> {
+        let n = self.corners.len();
+        let mut out = vec![self.centre];
+        for k in 0..n {
+            let (a, b) = (self.corners[k], self.corners[(k + 1) % n]);
+            for i in 1..m {
+                let wc = i as f64 / m as f64;
+                for j in 0..(m - i) {
+                    let wb = j as f64 / m as f64;
+                    out.push(self.centre * wc + a * (1.0 - wc - wb) + b * wb);
+                }
+            }
+        }
+        out
+    }
+
+    /// A triangle mesh of the fan at resolution `m` (chord space): vertices and triangles.
+    /// Boundary vertices lie on the chords between corners.
+    pub fn mesh(&self, m: usize) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let n = self.corners.len();
+        let mut verts = Vec::new();
+        let mut tris = Vec::new();
+        for k in 0..n {
+            let (a, b) = (self.corners[k], self.corners[(k + 1) % n]);
+            let base = verts.len() as u32;
+            // rows i = 0..=m from the outer edge (i = 0) to the centre (i = m)
+            let row_start = |i: usize| -> u32 { base + (0..i).map(|r| (m - r + 1) as u32).sum::<u32>() };
+            for i in 0..=m {
+                let wc = i as f64 / m as f64;
+                for j in 0..=(m - i) {
+                    let wb = j as f64 / m as f64;
+                    verts.push(self.centre * wc + a * (1.0 - wc - wb) + b * wb);
+                }
+            }
+            for i in 0..m {
+                let (r0, r1) = (row_start(i), row_start(i + 1));
+                for j in 0..(m - i) {
+                    let j = j as u32;
+                    tris.push([r0 + j, r0 + j + 1, r1 + j]);
+                    if (j as usize) + 1 < m - i {
+                        tris.push([r0 + j + 1, r1 + j + 1, r1 + j]);
+                    }
+                }
+            }
+        }
+        (verts, tris)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fan_counts() {
+        let fan = Fan { centre: DVec3::new(0.5, 0.5, 0.0), corners: vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y] };
+        let m = fan.resolution_for(64);
+        assert_eq!(m, 7);
+        let pts = fan.interior_chord_points(m);
+        assert_eq!(pts.len(), 4 * 21 + 1);
+        assert!(pts.iter().all(|p| p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0));
+        let (v, t) = fan.mesh(3);
+        assert_eq!(t.len(), 4 * 9);
+        let area: f64 = t.iter().map(|t| 0.5 * (v[t[1] as usize] - v[t[0] as usize]).cross(v[t[2] as usize] - v[t[0] as usize]).z).sum();
+        assert!((area - 1.0).abs() < 1e-12, "area {area}");
+    }
+}

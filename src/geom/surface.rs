@@ -1,0 +1,263 @@
+//! The reference surface F: a triangle mesh with a BVH (parry) for closest-point and ray
+//! queries, and the crease-aware smooth normals of SPEC section 2.
+
+use glam::DVec3;
+use parry3d_f64::query::{PointQueryWithLocation, Ray, RayCast};
+use parry3d_f64::shape::TriMesh;
+
+use crate::io::error::{ErrorKind, InputError};
+
+/// Corner normals are averaged only over faces whose normals are within this angle.
+const CREASE_COS: f64 = 0.866_025_403_784_438_6; // cos 30°
+
+/// A closest-point query result on F.
+#[derive(Debug, Clone, Copy)]
+pub struct Hit {
+    pub point: DVec3,
+    pub triangle: usize,
+    pub bary: [f64; 3],
+    /// Crease-aware smooth normal at the point (unit).
+    pub normal: DVec3,
+    pub distance: f64,
+}
+
+/// The reference surface.
+pub struct Surface {
+    pub vertices: Vec<DVec3>,
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit face normals (CCW = front side).
+    pub face_normals: Vec<DVec3>,
+    pub face_areas: Vec<f64>,
+    /// Per triangle corner: crease-aware smooth normal.
+    pub corner_normals: Vec<[DVec3; 3]>,
+    /// For each triangle, its neighbour across edge k (corners k, k+1), if any.
+    pub neighbours: Vec<[Option<u32>; 3]>,
+    bvh: TriMesh,
+    /// BVH triangle index → our triangle index (zero-area triangles are left out of the BVH).
+    bvh_map: Vec<u32>,
+}
+
+fn v33(v: DVec3) -> parry3d_f64::math::Vector {
+    parry3d_f64::math::Vector::new(v.x, v.y, v.z)
+}
+fn v34(v: parry3d_f64::math::Vector) -> DVec3 {
+    DVec3::new(v.x, v.y, v.z)
+}
+
+impl Surface {
+    /// Builds the surface; `file` names it in errors. Indices must be in range (importers check).
+    pub fn new(file: &str, vertices: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<Surface, InputError> {
+        if triangles.is_empty() {
+            return Err(InputError::file(file, ErrorKind::Empty, "the surface has no triangles"));
+        }
+        for (i, v) in vertices.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(InputError::element(file, format!("vertex {i}"), ErrorKind::NonFinite, "coordinate is NaN or infinite"));
+            }
+        }
+        for (t, tri) in triangles.iter().enumerate() {
+            for &i in tri {
+                if i as usize >= vertices.len() {
+                    return Err(InputError::element(file, format!("triangle {t}"), ErrorKind::BadIndex,
+                        format!("refers to vertex {i}, surface has {}", vertices.len())));
+                }
+            }
+        }
+        let mut face_normals = Vec::with_capacity(triangles.len());
+        let mut face_areas = Vec::with_capacity(triangles.len());
+        let mut bvh_tris = Vec::with_capacity(triangles.len());
+        let mut bvh_map = Vec::with_capacity(triangles.len());
+        for (t, tri) in triangles.iter().enumerate() {
+            let [a, b, c] = tri.map(|i| vertices[i as usize]);
+            let cr = (b - a).cross(c - a);
+            let len = cr.length();
+            face_areas.push(0.5 * len);
+            face_normals.push(if len > 0.0 { cr / len } else { DVec3::ZERO });
+            if len > 1e-300 && tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2] {
+                bvh_tris.push(*tri);
+                bvh_map.push(t as u32);
+            }
+        }
+        if bvh_tris.is_empty() {
+            return Err(InputError::file(file, ErrorKind::Degenerate, "every surface triangle has zero area"));
+        }
+        let bvh = TriMesh::new(vertices.iter().map(|&v| v33(v)).collect(), bvh_tris)
+            .map_err(|e| InputError::file(file, ErrorKind::Degenerate, format!("cannot build the surface: {e:?}")))?;
+        let (corner_normals, neighbours) = corner_normals_and_neighbours(&vertices, &triangles, &face_normals, &face_areas);
+        Ok(Surface { vertices, triangles, face_normals, face_areas, corner_normals, neighbours, bvh, bvh_map })
+    }
+
+    /// Closest point on F to `q`.
+    pub fn closest(&self, q: DVec3) -> Hit {
+        let (proj, (bt, _)) = self.bvh.project_local_point_and_get_location(v33(q), false);
+        let t = self.bvh_map[bt as usize] as usize;
+        let p = v34(proj.point);
+        let bary = self.barycentric(t, p);
+        Hit { point: p, triangle: t, bary, normal: self.smooth_normal(t, bary), distance: (q - p).length() }
+    }
+
+    /// Distance from `q` to F.
+    pub fn distance(&self, q: DVec3) -> f64 {
+        let (proj, _) = self.bvh.project_local_point_and_get_location(v33(q), false);
+        (q - v34(proj.point)).length()
+    }
+
+    /// Barycentric coordinates of `p` (assumed on or near triangle `t`), clamped to the triangle.
+    pub fn barycentric(&self, t: usize, p: DVec3) -> [f64; 3] {
+        let [a, b, c] = self.triangles[t].map(|i| self.vertices[i as usize]);
+        let (v0, v1, v2) = (b - a, c - a, p - a);
+        let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+        let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+        let den = d00 * d11 - d01 * d01;
+        if den.abs() < 1e-300 {
+            return [1.0, 0.0, 0.0];
+        }
+        let v = ((d11 * d20 - d01 * d21) / den).clamp(0.0, 1.0);
+        let w = ((d00 * d21 - d01 * d20) / den).clamp(0.0, 1.0);
+        let s = v + w;
+        let (v, w) = if s > 1.0 { (v / s, w / s) } else { (v, w) };
+        [1.0 - v - w, v, w]
+    }
+
+    /// Crease-aware smooth normal at barycentric `bary` of triangle `t`.
+    pub fn smooth_normal(&self, t: usize, bary: [f64; 3]) -> DVec3 {
+        let cn = &self.corner_normals[t];
+        let n = cn[0] * bary[0] + cn[1] * bary[1] + cn[2] * bary[2];
+        let n = n.normalize_or_zero();
+        if n == DVec3::ZERO { self.face_normals[t] } else { n }
+    }
+
+    /// The point at barycentric coordinates of triangle `t`.
+    pub fn point_at(&self, t: usize, bary: [f64; 3]) -> DVec3 {
+        let [a, b, c] = self.triangles[t].map(|i| self.vertices[i as usize]);
+        a * bary[0] + b * bary[1] + c * bary[2]
+    }
+
+    /// First hit of the ray `origin + s·dir` with F for s in (0, max_s); `dir` need not be unit.
+    pub fn ray_hit(&self, origin: DVec3, dir: DVec3, max_s: f64) -> Option<f64> {
+        let ray = Ray::new(v33(origin), v33(dir));
+        self.bvh.cast_local_ray(&ray, max_s, true)
+    }
+
+    /// Axis-aligned bounding box.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for &v in &self.vertices {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        (lo, hi)
+    }
+}
+
+fn corner_normals_and_neighbours(
+    vertices: &[DVec3],
+    triangles: &[[u32; 3]],
+    face_normals: &[DVec3],
+    face_areas: &[f64],
+) -> (Vec<[DVec3; 3]>, Vec<[Option<u32>; 3]>) {
+    let nv = vertices.len();
+    // vertex → incident triangles (CSR).
+    let mut count = vec![0u32; nv + 1];
+    for tri in triangles {
+        for &i in tri {
+            count[i as usize + 1] += 1;
+        }
+    }
+    for i in 0..nv {
+        count[i + 1] += count[i];
+    }
+    let mut fill = count.clone();
+    let mut inc = vec![0u32; count[nv] as usize];
+    for (t, tri) in triangles.iter().enumerate() {
+        for &i in tri {
+            inc[fill[i as usize] as usize] = t as u32;
+            fill[i as usize] += 1;
+        }
+    }
+    let around = |v: u32| &inc[count[v as usize] as usize..count[v as usize + 1] as usize];
+    let mut corners = Vec::with_capacity(triangles.len());
+    let mut neighbours = Vec::with_capacity(triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        let nt = face_normals[t];
+        let mut c = [nt; 3];
+        for (k, &v) in tri.iter().enumerate() {
+            let mut sum = DVec3::ZERO;
+            for &f in around(v) {
+                let nf = face_normals[f as usize];
+                if nf.dot(nt) >= CREASE_COS {
+                    sum += nf * face_areas[f as usize];
+                }
+            }
+            c[k] = sum.normalize_or_zero();
+            if c[k] == DVec3::ZERO {
+                c[k] = nt;
+            }
+        }
+        corners.push(c);
+        let mut nb = [None; 3];
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            nb[k] = around(a)
+                .iter()
+                .copied()
+                .find(|&f| f as usize != t && triangles[f as usize].contains(&b));
+        }
+        neighbours.push(nb);
+    }
+    (corners, neighbours)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(n: usize, f: impl Fn(f64, f64) -> DVec3) -> Surface {
+        let mut v = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                v.push(f(i as f64 / n as f64, j as f64 / n as f64));
+            }
+        }
+        let mut t = Vec::new();
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        for j in 0..n {
+            for i in 0..n {
+                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        Surface::new("test", v, t).unwrap()
+    }
+
+    #[test]
+    fn closest_point_and_normals_on_a_plane() {
+        let s = grid(4, |u, v| DVec3::new(u, v, 0.0));
+        let h = s.closest(DVec3::new(0.3, 0.6, 2.0));
+        assert!((h.point - DVec3::new(0.3, 0.6, 0.0)).length() < 1e-12);
+        assert!((h.normal - DVec3::Z).length() < 1e-12);
+        assert!((h.distance - 2.0).abs() < 1e-12);
+        assert_eq!(s.ray_hit(DVec3::new(0.5, 0.5, 1.0), DVec3::NEG_Z, 10.0).map(|t| (t * 1e9).round()), Some(1e9));
+    }
+
+    #[test]
+    fn crease_normals_are_not_averaged() {
+        // A roof with a 90° ridge along x = 0.5.
+        let s = grid(4, |u, v| DVec3::new(u, v, 0.5 - (u - 0.5).abs()));
+        let left = s.closest(DVec3::new(0.25, 0.5, 1.0));
+        let right = s.closest(DVec3::new(0.75, 0.5, 1.0));
+        assert!(left.normal.dot(right.normal).abs() < 1e-9, "normals {:?} {:?}", left.normal, right.normal);
+    }
+
+    #[test]
+    fn smooth_normals_interpolate_on_a_cylinder() {
+        let s = grid(16, |u, v| {
+            let a = u * 1.0;
+            DVec3::new(a.sin(), v, a.cos())
+        });
+        let h = s.closest(DVec3::new(0.5f64.sin(), 0.5, 0.5f64.cos()) * 1.001);
+        let exact = DVec3::new(0.5f64.sin(), 0.0, 0.5f64.cos());
+        assert!(h.normal.angle_between(exact) < 2e-3);
+    }
+}

@@ -1,0 +1,199 @@
+//! The problem: a validated project turned into geometry the solver works on — surface with
+//! BVH, layout with adjacency, thresholds in model units, seam curve points and segment samples.
+
+use glam::DVec3;
+
+use crate::cost::CostTable;
+use crate::geom::sampling::{edge_curve_points, normal_on_side, Fan};
+use crate::geom::{Layout, Surface};
+use crate::io::error::{Error, ErrorKind, InputError};
+use crate::io::project::{Project, Thresholds};
+
+/// Most seam samples per seam.
+pub const MAX_SEAM_SAMPLES: usize = 64;
+/// Interior samples per segment used for fitting and deviation.
+pub const INTERIOR_TARGET: usize = 48;
+/// Caps on input size (the importers cap raw elements; these cap what the solver accepts).
+pub const MAX_TRIANGLES: usize = 5_000_000;
+pub const MAX_SEGMENTS: usize = 50_000;
+
+/// Samples of one segment on F: interior points first, then the points of its edges.
+#[derive(Debug, Clone)]
+pub struct SegmentSamples {
+    pub points: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+    pub interior: usize,
+    pub fan: Fan,
+    pub fan_resolution: usize,
+}
+
+/// A solved-for seam sample site.
+#[derive(Debug, Clone)]
+pub struct SeamSite {
+    pub edge: usize,
+    /// Curve points on F (before displacement) and F's normal there.
+    pub curve_points: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+}
+
+pub struct Problem {
+    pub units: String,
+    /// Metres per model unit.
+    pub metres_per_unit: f64,
+    pub surface: Surface,
+    pub layout: Layout,
+    pub thresholds: Thresholds,
+    pub sharp_auto_deg: Option<f64>,
+    pub costs: CostTable,
+    pub types: Vec<String>,
+    pub seam_samples: usize,
+    pub seed: u64,
+    /// Per edge (seams and boundary edges), its curve points (seam sites) in edge direction.
+    pub edges: Vec<SeamSite>,
+    pub segments: Vec<SegmentSamples>,
+    /// Kink limit per seam sample (degrees), when the project has importance; indexed like `edges`.
+    pub kink_limits: Option<Vec<Vec<f64>>>,
+}
+
+fn units_to_metres(u: &str) -> Option<f64> {
+    match u {
+        "m" => Some(1.0),
+        "cm" => Some(0.01),
+        "mm" => Some(0.001),
+        _ => None,
+    }
+}
+
+fn check_threshold(name: &str, v: f64) -> Result<(), Error> {
+    if !v.is_finite() || v <= 0.0 {
+        return Err(InputError::element("project", format!("thresholds.{name}"), ErrorKind::OutOfRange,
+            format!("{v} must be a positive number")).into());
+    }
+    Ok(())
+}
+
+impl Problem {
+    /// Model units per millimetre.
+    pub fn mm(&self) -> f64 {
+        0.001 / self.metres_per_unit
+    }
+    pub fn divergence_tol(&self) -> f64 {
+        self.thresholds.divergence_mm * self.mm()
+    }
+    pub fn deviation_tol(&self) -> f64 {
+        self.thresholds.deviation_mm * self.mm()
+    }
+
+    /// Validates a project and builds the problem.
+    pub fn from_project(p: &Project) -> Result<Problem, Error> {
+        let metres_per_unit = units_to_metres(&p.units).ok_or_else(|| {
+            InputError::element("project", "units", ErrorKind::OutOfRange, format!("unknown units {:?} (use m, cm or mm)", p.units))
+        })?;
+        let t = p.thresholds;
+        check_threshold("kink_deg", t.kink_deg)?;
+        check_threshold("divergence_mm", t.divergence_mm)?;
+        check_threshold("deviation_mm", t.deviation_mm)?;
+        if !(2..=MAX_SEAM_SAMPLES).contains(&p.seam_samples) {
+            return Err(InputError::element("project", "seam_samples", ErrorKind::OutOfRange,
+                format!("{} must be between 2 and {MAX_SEAM_SAMPLES}", p.seam_samples)).into());
+        }
+        if let Some(a) = p.sharp_auto_deg {
+            if !a.is_finite() || a <= 0.0 || a >= 180.0 {
+                return Err(InputError::element("project", "sharp_auto_deg", ErrorKind::OutOfRange, format!("{a} must be between 0 and 180 degrees")).into());
+            }
+        }
+        let costs = CostTable::resolve(&p.costs).map_err(|m| InputError::element("project", "costs", ErrorKind::OutOfRange, m))?;
+        for ty in &p.types {
+            if !crate::cost::TYPE_NAMES.contains(&ty.as_str()) || ty == "custom" {
+                return Err(InputError::element("project", "types", ErrorKind::OutOfRange,
+                    format!("unknown mold type {ty:?} (plane, cylinder, cone, paraboloid, torus, cubic)")).into());
+            }
+        }
+        if p.surface.triangles.len() > MAX_TRIANGLES {
+            return Err(InputError::file("surface", ErrorKind::TooLarge,
+                format!("{} triangles is over the limit of {MAX_TRIANGLES}", p.surface.triangles.len())).into());
+        }
+        if p.layout.faces.len() > MAX_SEGMENTS {
+            return Err(InputError::file("layout", ErrorKind::TooLarge,
+                format!("{} segments is over the limit of {MAX_SEGMENTS}", p.layout.faces.len())).into());
+        }
+        let surface = Surface::new("surface", p.surface_vertices(), p.surface.triangles.clone())?;
+        let mut layout = Layout::new("layout", p.layout_vertices(), p.layout.faces.clone(), &p.layout.sharp_edges)?;
+        let mm = 0.001 / metres_per_unit;
+        let margin = t.deviation_mm * mm;
+        // Every layout vertex used by a face must lie within the deviation margin of F.
+        let mut used = vec![false; layout.vertices.len()];
+        for f in &layout.faces {
+            for &i in f {
+                used[i as usize] = true;
+            }
+        }
+        for (i, &v) in layout.vertices.iter().enumerate() {
+            if !used[i] {
+                continue;
+            }
+            let d = surface.distance(v);
+            if d > margin {
+                return Err(InputError::element("layout", format!("vertex {i}"), ErrorKind::FarFromSurface,
+                    format!("lies {:.1} mm from the surface, farther than the deviation margin of {} mm", d / mm, t.deviation_mm)).into());
+            }
+        }
+        let n = p.seam_samples;
+        let edges: Vec<SeamSite> = layout
+            .edges
+            .iter()
+            .enumerate()
+            .map(|(e, edge)| {
+                let [a, b] = edge.vertices.map(|i| layout.vertices[i as usize]);
+                let curve_points = edge_curve_points(&surface, a, b, n);
+                let normals = curve_points.iter().map(|&c| surface.closest(c).normal).collect();
+                SeamSite { edge: e, curve_points, normals }
+            })
+            .collect();
+        if let Some(a) = p.sharp_auto_deg {
+            let cps: Vec<Vec<DVec3>> = edges.iter().map(|e| e.curve_points.clone()).collect();
+            crate::quality::sharp::detect(&surface, &mut layout, &cps, a, metres_per_unit);
+        }
+        let segments = (0..layout.faces.len())
+            .map(|f| {
+                let fan = Fan::new(&surface, &layout, f);
+                let m = fan.resolution_for(INTERIOR_TARGET);
+                let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest(x).point).collect();
+                let interior = points.len();
+                let mut normals: Vec<DVec3> = points.iter().map(|&x| surface.closest(x).normal).collect();
+                for &e in &layout.face_edges[f] {
+                    // skip the last sample: it is the next edge's first
+                    let cps = &edges[e as usize].curve_points;
+                    for &c in &cps[..cps.len() - 1] {
+                        points.push(c);
+                        normals.push(normal_on_side(&surface, c, fan.centre));
+                    }
+                }
+                SegmentSamples { points, normals, interior, fan, fan_resolution: m }
+            })
+            .collect();
+        Ok(Problem {
+            units: p.units.clone(),
+            metres_per_unit,
+            surface,
+            layout,
+            thresholds: t,
+            sharp_auto_deg: p.sharp_auto_deg,
+            costs,
+            types: p.types.clone(),
+            seam_samples: n,
+            seed: p.seed,
+            edges,
+            segments,
+            kink_limits: None,
+        })
+    }
+
+    /// The kink limit (degrees) at sample `k` of edge `e`.
+    pub fn kink_limit(&self, e: usize, k: usize) -> f64 {
+        match &self.kink_limits {
+            Some(l) => l[e][k],
+            None => self.thresholds.kink_deg,
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! `paneling check`: re-verifies a report against its inputs from the mold equations alone —
+//! the same checks an outside verifier makes (SPEC section 6).
+
+use glam::{DMat3, DVec3};
+
+use super::metrics::angle_deg;
+use crate::geom::sampling::normal_on_side;
+use crate::io::report::Report;
+use crate::molds::{MoldType, Shape};
+use crate::problem::Problem;
+
+/// What the check found.
+#[derive(Debug, Clone, Default)]
+pub struct CheckOutcome {
+    /// Inconsistencies between the report and the geometry (each one a sentence).
+    pub problems: Vec<String>,
+    /// Recomputed figures.
+    pub max_divergence_mm: f64,
+    pub max_kink_deg: f64,
+    pub max_deviation_mm: f64,
+    pub violations: usize,
+    pub total_cost: f64,
+}
+
+impl CheckOutcome {
+    /// The report is consistent and the solution valid.
+    pub fn ok(&self) -> bool {
+        self.problems.is_empty() && self.violations == 0
+    }
+}
+
+fn v(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Checks `report` against the problem (built from the same inputs).
+pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
+    let mut out = CheckOutcome::default();
+    let mut bad = |s: String| {
+        if out.problems.len() < 50 {
+            out.problems.push(s)
+        }
+    };
+    let unit_m = 1.0 / problem.metres_per_unit; // model units per metre
+    let on_tol = 1e-6 * unit_m;
+    let mm = problem.mm();
+    let nseg = problem.layout.faces.len();
+    if report.panels.len() != nseg {
+        bad(format!("report has {} panels, the layout has {nseg} segments", report.panels.len()));
+        return out;
+    }
+    // Molds and panels.
+    let mut shapes: Vec<Option<Shape>> = Vec::new();
+    for m in &report.molds {
+        let Some(kind) = MoldType::from_name(&m.kind) else {
+            bad(format!("mold {}: unknown type {:?}", m.id, m.kind));
+            shapes.push(None);
+            continue;
+        };
+        let params: Option<Vec<f64>> = kind.param_names().iter().map(|n| m.params.get(*n).copied()).collect();
+        match params {
+            Some(params) => {
+                let s = Shape { kind, params };
+                if !s.is_valid() {
+                    bad(format!("mold {}: parameters {:?} are not valid for a {}", m.id, m.params, m.kind));
+                }
+                shapes.push(Some(s));
+            }
+            None => {
+                bad(format!("mold {}: missing parameters (needs {:?})", m.id, kind.param_names()));
+                shapes.push(None);
+            }
+        }
+    }
+    let mut counts = vec![0usize; report.molds.len()];
+    let mut motions = Vec::with_capacity(nseg);
+    for (i, p) in report.panels.iter().enumerate() {
+        if p.id != i || p.segment >= nseg || p.mold >= report.molds.len() {
+            bad(format!("panel {i}: bad id, segment or mold index"));
+            return out;
+        }
+        counts[p.mold] += 1;
+        if report.molds[p.mold].kind != p.kind {
+            bad(format!("panel {i}: type {} but mold {} is a {}", p.kind, p.mold, report.molds[p.mold].kind));
+        }
+        let r = DMat3::from_cols_array_2d(&p.rotation).transpose();
+        let orth = (r.transpose() * r - DMat3::IDENTITY).to_cols_array().iter().map(|x| x.abs()).fold(0.0, f64::max);
+        if orth > 1e-9 || (r.determinant() - 1.0).abs() > 1e-9 {
+            bad(format!("panel {i}: rotation is not a rotation (orthogonality error {orth:.2e}, det {:.9})", r.determinant()));
+        }
+        motions.push((r, v(p.translation)));
+    }
+    for (m, c) in report.molds.iter().zip(&counts) {
+        if m.panel_count != *c {
+            bad(format!("mold {}: panel_count {} but {} panels use it", m.id, m.panel_count, c));
+        }
+    }
+    // Projection of a reported point: (distance to the panel's surface, unit normal there).
+    let panel_at = |i: usize, p: DVec3| -> (f64, DVec3) {
+        let rp = &report.panels[i];
+        let centre = problem.segments[rp.segment].fan.centre;
+        match &shapes[rp.mold] {
+            Some(s) if s.kind != MoldType::Custom => {
+                let (r, t) = motions[i];
+                let q = r.transpose() * (p - t);
+                let (c, n) = s.project(q);
+                let nw = r * n;
+                let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
+                ((q - c).length(), if nw.dot(front) < 0.0 { -nw } else { nw })
+            }
+            _ => {
+                let h = problem.surface.closest(p);
+                (h.distance, normal_on_side(&problem.surface, h.point, centre))
+            }
+        }
+    };
+    // Seams.
+    let nseams = problem.layout.seams().count();
+    if report.seams.len() != nseams {
+        bad(format!("report has {} seams, the layout has {nseams}", report.seams.len()));
+    }
+    let div_tol = problem.thresholds.divergence_mm;
+    let dev_tol = problem.thresholds.deviation_mm;
+    let tiny = 1e-6;
+    for (si, s) in report.seams.iter().enumerate() {
+        let Some(e) = problem.layout.edge(s.vertices[0], s.vertices[1]) else {
+            bad(format!("seam {si}: ({}, {}) is not a layout edge", s.vertices[0], s.vertices[1]));
+            continue;
+        };
+        let edge = &problem.layout.edges[e];
+        let mut faces = [edge.faces[0] as usize, *edge.faces.get(1).unwrap_or(&u32::MAX) as usize];
+        faces.sort_unstable();
+        let mut sp = s.panels;
+        sp.sort_unstable();
+        if sp[1] >= nseg || [report.panels[sp[0]].segment, report.panels[sp[1]].segment] != faces {
+            bad(format!("seam {si}: panels {:?} do not border edge ({}, {})", s.panels, s.vertices[0], s.vertices[1]));
+            continue;
+        }
+        let n = problem.seam_samples;
+        if s.curve_points.len() != n || s.points_i.len() != n || s.points_j.len() != n {
+            bad(format!("seam {si}: expected {n} samples"));
+            continue;
+        }
+        if s.sharp != edge.sharp.is_some() {
+            bad(format!("seam {si}: sharp = {} but the inputs say {}", s.sharp, edge.sharp.is_some()));
+        }
+        for k in 0..n {
+            let c = v(s.curve_points[k]);
+            let (pi, pj) = (v(s.points_i[k]), v(s.points_j[k]));
+            let (di, ni) = panel_at(s.panels[0], pi);
+            let (dj, nj) = panel_at(s.panels[1], pj);
+            for (d, p, nn, pid, name) in [(di, pi, ni, s.panels[0], "points_i"), (dj, pj, nj, s.panels[1], "points_j")] {
+                if d > on_tol {
+                    bad(format!("seam {si} sample {k}: {name} is {:.3e} m off panel {pid}", d / unit_m));
+                }
+                let analytic = report.panels[pid].kind != "custom";
+                let cp = c - p;
+                if analytic && cp.length() > 1e-9 * unit_m && cp.cross(nn).length() > 1e-6 * cp.length() {
+                    bad(format!("seam {si} sample {k}: {name} is not the closest point of panel {pid} to the curve point"));
+                }
+            }
+            let div = (pi - pj).length() / mm;
+            let kink = angle_deg(ni, nj);
+            let dev = [c, pi, pj].iter().map(|&x| problem.surface.distance(x) / mm).fold(0.0, f64::max);
+            let limit = s.kink_limit_deg.as_ref().and_then(|l| l.get(k).copied()).unwrap_or(problem.thresholds.kink_deg);
+            out.max_divergence_mm = out.max_divergence_mm.max(div);
+            out.max_deviation_mm = out.max_deviation_mm.max(dev);
+            if !s.sharp {
+                out.max_kink_deg = out.max_kink_deg.max(kink);
+            }
+            if div > div_tol + tiny || (!s.sharp && kink > limit + tiny) || dev > dev_tol + tiny {
+                out.violations += 1;
+            }
+        }
+    }
+    // Interior points.
+    if report.interior_points.len() != nseg {
+        bad(format!("report has {} interior point lists, expected {nseg}", report.interior_points.len()));
+    }
+    for (i, pts) in report.interior_points.iter().enumerate().take(nseg) {
+        if pts.len() < 9 {
+            bad(format!("panel {i}: only {} interior points (at least 9)", pts.len()));
+        }
+        for &p in pts {
+            let p = v(p);
+            let (d, _) = panel_at(i, p);
+            if d > on_tol {
+                bad(format!("panel {i}: interior point {p:?} is {:.3e} m off the panel", d / unit_m));
+            }
+            let dev = problem.surface.distance(p) / mm;
+            out.max_deviation_mm = out.max_deviation_mm.max(dev);
+            if dev > dev_tol + tiny {
+                out.violations += 1;
+            }
+        }
+    }
+    // Cost.
+    let t = &report.cost_table;
+    out.total_cost = report.molds.iter().filter(|m| m.panel_count > 0).map(|m| t.mold_cost.get(&m.kind).copied().unwrap_or(f64::NAN)).sum::<f64>()
+        + report.panels.iter().map(|p| t.panel_cost.get(&p.kind).copied().unwrap_or(f64::NAN)).sum::<f64>();
+    if !close(out.total_cost, report.total_cost) {
+        bad(format!("total_cost {} but the molds and panels cost {}", report.total_cost, out.total_cost));
+    }
+    for (name, a, b) in [
+        ("max_divergence_mm", report.summary.max_divergence_mm, out.max_divergence_mm),
+        ("max_kink_deg", report.summary.max_kink_deg, out.max_kink_deg),
+    ] {
+        if (a - b).abs() > 1e-4 * (1.0 + b.abs()) {
+            bad(format!("summary.{name} is {a} but the geometry gives {b}"));
+        }
+    }
+    if report.valid != (out.violations == 0) {
+        bad(format!("report says valid = {} but {} sample(s) violate the thresholds", report.valid, out.violations));
+    }
+    out
+}

@@ -1,0 +1,165 @@
+//! Quality measures (SPEC section 4): divergence, kink angle and deviation per seam sample,
+//! per panel and overall, and validity against the thresholds.
+
+use glam::DVec3;
+
+use crate::geom::SharpSource;
+use crate::molds::MoldType;
+use crate::problem::Problem;
+use crate::solution::{mesh_area, Paneling};
+
+/// Fan resolution of the panel meshes used for areas and exports.
+pub const MESH_RESOLUTION: usize = 4;
+
+#[derive(Debug, Clone)]
+pub struct SeamEval {
+    pub edge: usize,
+    pub vertices: [u32; 2],
+    pub panels: [usize; 2],
+    pub sharp: Option<SharpSource>,
+    pub curve_points: Vec<DVec3>,
+    pub points_i: Vec<DVec3>,
+    pub points_j: Vec<DVec3>,
+    pub divergence_mm: Vec<f64>,
+    pub kink_deg: Vec<f64>,
+    pub kink_limit_deg: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct PanelEval {
+    pub area_m2: f64,
+    pub max_divergence_mm: f64,
+    pub max_kink_deg: f64,
+    pub max_deviation_mm: f64,
+    pub interior_points: Vec<DVec3>,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Evaluation {
+    pub seams: Vec<SeamEval>,
+    pub panels: Vec<PanelEval>,
+    pub max_divergence_mm: f64,
+    pub max_kink_deg: f64,
+    pub max_kink_sharp_deg: f64,
+    pub max_deviation_mm: f64,
+    pub violations: usize,
+    /// Seams where every custom panel pair kinks: F itself is not smooth there.
+    pub surface_kinks: Vec<(usize, f64)>,
+}
+
+impl Evaluation {
+    pub fn valid(&self) -> bool {
+        self.violations == 0
+    }
+}
+
+/// Angle in degrees between unit vectors.
+pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
+    // atan2 of |a×b| and a·b is accurate for tiny angles.
+    a.cross(b).length().atan2(a.dot(b)).to_degrees()
+}
+
+/// Evaluates a solution: every seam sample, every panel's interior points.
+pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
+    let mm = problem.mm();
+    let div_tol = problem.thresholds.divergence_mm;
+    let dev_tol = problem.thresholds.deviation_mm;
+    let np = sol.panels.len();
+    let mut panels = vec![PanelEval::default(); np];
+    let mut ev = Evaluation::default();
+    let mut violations = 0usize;
+    let tiny = 1e-9;
+    for (e, edge) in problem.layout.seams() {
+        let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
+        let n = problem.edges[e].curve_points.len();
+        let mut s = SeamEval {
+            edge: e,
+            vertices: edge.vertices,
+            panels: [fi, fj],
+            sharp: edge.sharp,
+            curve_points: Vec::with_capacity(n),
+            points_i: Vec::with_capacity(n),
+            points_j: Vec::with_capacity(n),
+            divergence_mm: Vec::with_capacity(n),
+            kink_deg: Vec::with_capacity(n),
+            kink_limit_deg: Vec::with_capacity(n),
+        };
+        let custom_pair = sol.panel_kind(fi) == MoldType::Custom && sol.panel_kind(fj) == MoldType::Custom;
+        let mut worst_custom_kink: f64 = 0.0;
+        for k in 0..n {
+            let c = sol.curve_point(problem, e, k);
+            let (pi, ni) = sol.project(problem, fi, c);
+            let (pj, nj) = sol.project(problem, fj, c);
+            let div = (pi - pj).length() / mm;
+            let kink = angle_deg(ni, nj);
+            let limit = problem.kink_limit(e, k);
+            let dev_c = problem.surface.distance(c) / mm;
+            let dev_i = problem.surface.distance(pi) / mm;
+            let dev_j = problem.surface.distance(pj) / mm;
+            let bad_kink = edge.sharp.is_none() && kink > limit + tiny;
+            if div > div_tol + tiny || bad_kink || dev_c.max(dev_i).max(dev_j) > dev_tol + tiny {
+                violations += 1;
+            }
+            if custom_pair && bad_kink {
+                worst_custom_kink = worst_custom_kink.max(kink);
+            }
+            for (p, dev) in [(fi, dev_i), (fj, dev_j)] {
+                let pe = &mut panels[p];
+                pe.max_divergence_mm = pe.max_divergence_mm.max(div);
+                pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
+                if edge.sharp.is_none() {
+                    pe.max_kink_deg = pe.max_kink_deg.max(kink);
+                }
+            }
+            ev.max_divergence_mm = ev.max_divergence_mm.max(div);
+            ev.max_deviation_mm = ev.max_deviation_mm.max(dev_c).max(dev_i).max(dev_j);
+            if edge.sharp.is_none() {
+                ev.max_kink_deg = ev.max_kink_deg.max(kink);
+            } else {
+                ev.max_kink_sharp_deg = ev.max_kink_sharp_deg.max(kink);
+            }
+            s.curve_points.push(c);
+            s.points_i.push(pi);
+            s.points_j.push(pj);
+            s.divergence_mm.push(div);
+            s.kink_deg.push(kink);
+            s.kink_limit_deg.push(limit);
+        }
+        if worst_custom_kink > 0.0 {
+            ev.surface_kinks.push((e, worst_custom_kink));
+        }
+        ev.seams.push(s);
+    }
+    // Boundary edges and interiors: deviation only.
+    for (i, pe) in panels.iter_mut().enumerate() {
+        let seg = &problem.segments[sol.panels[i].segment];
+        for &q in &seg.points[..seg.interior] {
+            let (p, _) = sol.project(problem, i, q);
+            let dev = problem.surface.distance(p) / mm;
+            if dev > dev_tol + tiny {
+                violations += 1;
+            }
+            pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
+            pe.interior_points.push(p);
+        }
+        for &e in &problem.layout.face_edges[sol.panels[i].segment] {
+            if problem.layout.edges[e as usize].is_seam() {
+                continue;
+            }
+            for k in 0..problem.edges[e as usize].curve_points.len() {
+                let (p, _) = sol.project(problem, i, sol.curve_point(problem, e as usize, k));
+                let dev = problem.surface.distance(p) / mm;
+                if dev > dev_tol + tiny {
+                    violations += 1;
+                }
+                pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
+            }
+        }
+        ev.max_deviation_mm = ev.max_deviation_mm.max(pe.max_deviation_mm);
+        let (v, t) = sol.panel_mesh(problem, i, MESH_RESOLUTION);
+        pe.area_m2 = mesh_area(&v, &t) * problem.metres_per_unit * problem.metres_per_unit;
+    }
+    ev.panels = panels;
+    ev.violations = violations;
+    ev
+}

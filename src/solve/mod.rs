@@ -1,0 +1,108 @@
+//! The solver entry point: options, progress/cancel, and the pipeline
+//! problem → candidates → discrete/continuous rounds → guarantee → verify → report.
+
+use std::collections::BTreeMap;
+
+use crate::clock::Stopwatch;
+use crate::io::error::Error;
+use crate::io::export::PanelMesh;
+use crate::io::project::Project;
+use crate::io::report::Report;
+use crate::io::report_build::build_report;
+use crate::problem::Problem;
+use crate::quality::metrics::{evaluate, MESH_RESOLUTION};
+use crate::solution::Paneling;
+
+/// Progress reporting and cooperative cancellation.
+pub trait Progress {
+    /// `stage` names the step; `fraction` in [0, 1] is the overall progress.
+    fn report(&mut self, stage: &str, fraction: f64);
+    /// Polled often; returning true stops the solve with [`Error::Cancelled`].
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// Progress that goes nowhere.
+pub struct NoProgress;
+impl Progress for NoProgress {
+    fn report(&mut self, _: &str, _: f64) {}
+}
+
+/// Which method produces the paneling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The cost-minimising solver.
+    Solve,
+    /// Every panel its own custom mold.
+    Custom,
+}
+
+/// Solver options that are not part of the project.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub method: Method,
+}
+
+impl Options {
+    pub fn from_project(_p: &Project) -> Result<Options, Error> {
+        Ok(Options { method: Method::Solve })
+    }
+}
+
+/// What a solve returns: the report and each panel's mesh (world coordinates, panel order).
+#[derive(Debug, Clone)]
+pub struct Solution {
+    pub report: Report,
+    pub panel_meshes: Vec<PanelMesh>,
+}
+
+/// Solves a project.
+pub fn solve(project: &Project, options: &Options, progress: &mut dyn Progress) -> Result<Solution, Error> {
+    let clock = Stopwatch::start();
+    progress.report("load", 0.0);
+    let problem = Problem::from_project(project)?;
+    let mut seconds = BTreeMap::new();
+    seconds.insert("load".to_string(), clock.seconds());
+    solve_problem(&problem, options, progress, clock, seconds)
+}
+
+/// Solves a built problem (callers that keep the problem between runs use this).
+pub fn solve_problem(
+    problem: &Problem,
+    options: &Options,
+    progress: &mut dyn Progress,
+    clock: Stopwatch,
+    mut seconds: BTreeMap<String, f64>,
+) -> Result<Solution, Error> {
+    if progress.cancelled() {
+        return Err(Error::Cancelled);
+    }
+    let paneling = match options.method {
+        Method::Custom | Method::Solve => Paneling::all_custom(problem),
+    };
+    progress.report("verify", 0.95);
+    let t = Stopwatch::start();
+    let out = finish(problem, &paneling, &mut seconds, clock);
+    seconds_add(&mut seconds, "verify", t.seconds());
+    progress.report("done", 1.0);
+    Ok(out)
+}
+
+fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {
+    *s.entry(k.to_string()).or_insert(0.0) += v;
+}
+
+/// Evaluates a paneling and writes its report and meshes.
+pub fn finish(problem: &Problem, paneling: &Paneling, seconds: &mut BTreeMap<String, f64>, clock: Stopwatch) -> Solution {
+    let ev = evaluate(problem, paneling);
+    let panel_meshes = (0..paneling.panels.len())
+        .map(|i| {
+            let (positions, triangles) = paneling.panel_mesh(problem, i, MESH_RESOLUTION);
+            PanelMesh { positions, triangles }
+        })
+        .collect();
+    seconds.insert("total".to_string(), clock.seconds());
+    let report = build_report(problem, paneling, &ev, seconds.clone());
+    Solution { report, panel_meshes }
+}
