@@ -4,3 +4,7 @@
 pub mod error;
 pub mod project;
 pub mod report;
+pub mod mesh_file;
+pub mod obj;
+pub mod ply;
+pub mod stl;
