@@ -4,6 +4,7 @@
 //! [`solve`] chooses the mold depot and optimises → [`quality`] verifies → [`io`] exports, and
 //! on the web `web` hands the result to the renderer.
 
+pub mod analytic;
 pub mod clock;
 pub mod cost;
 pub mod geom;

@@ -1,1 +1,318 @@
-fn main() {}
+//! The `paneling` command line (SPEC section 5): solve, baseline, sweep, example, check, bench.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use paneling::cost::{CostSpec, CostTable};
+use paneling::io::error::Error;
+use paneling::io::export::{panels_glb, panels_obj, schedule_csv};
+use paneling::io::mesh_file::read_mesh;
+use paneling::io::project::Project;
+use paneling::io::report::Report;
+use paneling::problem::Problem;
+use paneling::solve::{self, Method, Options, Progress};
+
+#[derive(Parser)]
+#[command(name = "paneling", version, about = "Cost-optimised paneling of freeform surfaces")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Solve for the cheapest paneling that meets the thresholds.
+    Solve(SolveArgs),
+    /// A comparison method: custom, local, kmeans-radius, kmeans-curvature.
+    Baseline {
+        #[arg(long)]
+        method: String,
+        /// Number of molds for the k-means baselines.
+        #[arg(long, default_value_t = 3)]
+        molds: usize,
+        #[command(flatten)]
+        args: SolveArgs,
+    },
+    /// Solve a list of thresholds and write one CSV row each.
+    Sweep {
+        #[command(flatten)]
+        input: InputArgs,
+        /// Comma-separated kink thresholds (degrees).
+        #[arg(long = "kink-deg", value_delimiter = ',')]
+        kinks: Vec<f64>,
+        /// Comma-separated divergence thresholds (mm).
+        #[arg(long = "divergence-mm", value_delimiter = ',')]
+        divergences: Vec<f64>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write a built-in dataset (facade, tower, library) as OBJ + project JSON.
+    Example {
+        name: String,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Re-verify a report against its inputs; exit 1 if it is invalid or inconsistent.
+    Check {
+        /// A project JSON, or (with --surface/--layout) just the report.
+        paths: Vec<PathBuf>,
+        #[arg(long)]
+        surface: Option<PathBuf>,
+        #[arg(long)]
+        layout: Option<PathBuf>,
+    },
+    /// Time each solver stage on the built-in datasets.
+    Bench,
+}
+
+#[derive(Args, Clone)]
+struct InputArgs {
+    /// A project file (*.paneling.json).
+    project: Option<PathBuf>,
+    #[arg(long)]
+    surface: Option<PathBuf>,
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    #[arg(long = "kink-deg")]
+    kink_deg: Option<f64>,
+    #[arg(long = "divergence-mm")]
+    divergence_mm: Option<f64>,
+    #[arg(long = "deviation-mm")]
+    deviation_mm: Option<f64>,
+    /// glass, metal or a cost table JSON file.
+    #[arg(long)]
+    costs: Option<String>,
+    /// Comma-separated mold types to allow.
+    #[arg(long, value_delimiter = ',')]
+    types: Option<Vec<String>>,
+    #[arg(long = "sharp-auto-deg")]
+    sharp_auto_deg: Option<f64>,
+    #[arg(long = "seam-samples")]
+    seam_samples: Option<usize>,
+    #[arg(long)]
+    units: Option<String>,
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+#[derive(Args, Clone)]
+struct SolveArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long = "panels-obj")]
+    panels_obj: Option<PathBuf>,
+    #[arg(long)]
+    schedule: Option<PathBuf>,
+    #[arg(long)]
+    gltf: Option<PathBuf>,
+}
+
+/// An error with its exit status.
+struct Fail(u8, String);
+
+impl From<Error> for Fail {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Input(_) => Fail(1, e.to_string()),
+            _ => Fail(2, e.to_string()),
+        }
+    }
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, Fail> {
+    std::fs::read(path).map_err(|e| Fail(1, format!("{}: cannot read: {e}", path.display())))
+}
+
+/// Writes through a temporary file and a rename, so a failed run never leaves a partial file.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Fail> {
+    let tmp = path.with_extension(format!("{}.part", path.extension().and_then(|e| e.to_str()).unwrap_or("out")));
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            Fail(1, format!("{}: cannot write: {e}", path.display()))
+        })
+}
+
+fn load_input(a: &InputArgs) -> Result<Project, Fail> {
+    let mut p = match (&a.project, &a.surface, &a.layout) {
+        (Some(path), None, None) => {
+            let name = path.display().to_string();
+            Project::from_bytes(&name, &read(path)?).map_err(|e| Fail(1, e.to_string()))?
+        }
+        (None, Some(s), Some(l)) => {
+            let surface = read_mesh(s).map_err(|e| Fail(1, e.to_string()))?;
+            let layout = read_mesh(l).map_err(|e| Fail(1, e.to_string()))?;
+            Project::from_meshes(&surface, &layout)
+        }
+        _ => return Err(Fail(2, "give either a project file or both --surface and --layout".into())),
+    };
+    if let Some(v) = a.kink_deg {
+        p.thresholds.kink_deg = v;
+    }
+    if let Some(v) = a.divergence_mm {
+        p.thresholds.divergence_mm = v;
+    }
+    if let Some(v) = a.deviation_mm {
+        p.thresholds.deviation_mm = v;
+    }
+    if let Some(c) = &a.costs {
+        p.costs = if CostTable::preset(c).is_some() {
+            CostSpec::Preset(c.clone())
+        } else {
+            let path = Path::new(c);
+            let text = String::from_utf8(read(path)?).map_err(|_| Fail(1, format!("{c}: not UTF-8 text")))?;
+            CostSpec::Table(CostTable::from_json(&text).map_err(|e| Fail(1, format!("{c}: {e}")))?)
+        };
+    }
+    if let Some(t) = &a.types {
+        p.types = t.clone();
+    }
+    if a.sharp_auto_deg.is_some() {
+        p.sharp_auto_deg = a.sharp_auto_deg;
+    }
+    if let Some(n) = a.seam_samples {
+        p.seam_samples = n;
+    }
+    if let Some(u) = &a.units {
+        p.units = u.clone();
+    }
+    if let Some(s) = a.seed {
+        p.seed = s;
+    }
+    Ok(p)
+}
+
+/// A progress bar on stderr.
+struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    fn new() -> Bar {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}").expect("template"));
+        Bar(b)
+    }
+}
+
+impl Progress for Bar {
+    fn report(&mut self, stage: &str, fraction: f64) {
+        self.0.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+        self.0.set_message(stage.to_string());
+    }
+}
+
+fn run_solve(args: &SolveArgs, method: Method) -> Result<(), Fail> {
+    let project = load_input(&args.input)?;
+    let mut bar = Bar::new();
+    let options = Options { method, ..Options::from_project(&project)? };
+    let out = solve::solve(&project, &options, &mut bar)?;
+    bar.0.finish_and_clear();
+    write_atomic(&args.out, out.report.to_json().as_bytes())?;
+    if let Some(p) = &args.panels_obj {
+        write_atomic(p, panels_obj(&out.report, &out.panel_meshes).as_bytes())?;
+    }
+    if let Some(p) = &args.schedule {
+        write_atomic(p, schedule_csv(&out.report, &out.panel_meshes).as_bytes())?;
+    }
+    if let Some(p) = &args.gltf {
+        write_atomic(p, &panels_glb(&out.report, &out.panel_meshes))?;
+    }
+    let r = &out.report;
+    eprintln!(
+        "{} panels, {} molds, cost {:.2} (all custom {:.2}, savings {:.1}%), max divergence {:.3} mm, max kink {:.3}°, valid: {}",
+        r.panels.len(), r.molds.len(), r.total_cost, r.all_custom_cost, 100.0 * r.savings,
+        r.summary.max_divergence_mm, r.summary.max_kink_deg, r.valid
+    );
+    for m in &r.messages {
+        eprintln!("note: {m}");
+    }
+    Ok(())
+}
+
+fn run_check(paths: &[PathBuf], surface: &Option<PathBuf>, layout: &Option<PathBuf>) -> Result<(), Fail> {
+    let (input, report_path) = match (paths, surface, layout) {
+        ([project, report], None, None) => (InputArgs::only_project(project.clone()), report),
+        ([report], Some(s), Some(l)) => (InputArgs::only_meshes(s.clone(), l.clone()), report),
+        _ => return Err(Fail(2, "usage: paneling check PROJECT.json REPORT.json  (or --surface F --layout L REPORT.json)".into())),
+    };
+    let mut project = load_input(&input)?;
+    let name = report_path.display().to_string();
+    let report = Report::from_json(&name, &read(report_path)?).map_err(|e| Fail(1, e.to_string()))?;
+    // Check against the thresholds and settings the report was made with.
+    project.thresholds.kink_deg = report.thresholds.kink_deg;
+    project.thresholds.divergence_mm = report.thresholds.divergence_mm;
+    project.thresholds.deviation_mm = report.thresholds.deviation_mm;
+    project.sharp_auto_deg = report.thresholds.sharp_auto_deg;
+    project.seam_samples = report.seam_samples;
+    project.units = report.units.clone();
+    project.costs = CostSpec::Table(report.cost_table.clone());
+    let problem = Problem::from_project(&project)?;
+    let out = paneling::quality::check::check(&problem, &report);
+    for p in &out.problems {
+        eprintln!("{name}: {p}");
+    }
+    println!(
+        "recomputed: max divergence {:.4} mm, max kink {:.4}°, max deviation {:.4} mm, violations {}, cost {:.4}",
+        out.max_divergence_mm, out.max_kink_deg, out.max_deviation_mm, out.violations, out.total_cost
+    );
+    if out.ok() {
+        println!("{name}: valid");
+        Ok(())
+    } else {
+        Err(Fail(1, format!("{name}: invalid ({} inconsistencies, {} violating samples)", out.problems.len(), out.violations)))
+    }
+}
+
+impl InputArgs {
+    fn only_project(p: PathBuf) -> Self {
+        InputArgs { project: Some(p), ..Self::empty() }
+    }
+    fn only_meshes(s: PathBuf, l: PathBuf) -> Self {
+        InputArgs { surface: Some(s), layout: Some(l), ..Self::empty() }
+    }
+    fn empty() -> Self {
+        InputArgs {
+            project: None, surface: None, layout: None, kink_deg: None, divergence_mm: None, deviation_mm: None,
+            costs: None, types: None, sharp_auto_deg: None, seam_samples: None, units: None, seed: None,
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Fail> {
+    match cli.cmd {
+        Cmd::Solve(a) => run_solve(&a, Method::Solve),
+        Cmd::Baseline { method, molds: _, args } => match method.as_str() {
+            "custom" => run_solve(&args, Method::Custom),
+            "local" | "kmeans-radius" | "kmeans-curvature" => Err(Fail(2, format!("not implemented yet: baseline --method {method}"))),
+            other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature)"))),
+        },
+        Cmd::Sweep { .. } => Err(Fail(2, "not implemented yet: sweep".into())),
+        Cmd::Example { name, out } => run_example(&name, &out),
+        Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
+        Cmd::Bench => Err(Fail(2, "not implemented yet: bench".into())),
+    }
+}
+
+fn run_example(_name: &str, _out: &Path) -> Result<(), Fail> {
+    Err(Fail(2, "not implemented yet: example".into()))
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Fail(code, msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}

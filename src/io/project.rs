@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{ErrorKind, InputError};
 use crate::cost::CostSpec;
+use crate::geom::PolyMesh;
 
 /// A mesh in the project's inline form.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -119,6 +120,23 @@ impl Project {
             importance_values: None,
             seed: 0,
         }
+    }
+
+    /// A project from a surface mesh and a layout mesh (its `l` polylines mark sharp edges).
+    pub fn from_meshes(surface: &PolyMesh, layout: &PolyMesh) -> Project {
+        let arr = |v: &[DVec3]| v.iter().map(|p| p.to_array()).collect::<Vec<_>>();
+        let mut sharp_edges = Vec::new();
+        for l in &layout.lines {
+            for w in l.windows(2) {
+                if w[0] != w[1] {
+                    sharp_edges.push([w[0], w[1]]);
+                }
+            }
+        }
+        Project::new(
+            SurfaceJson { vertices: arr(&surface.vertices), triangles: surface.triangles() },
+            LayoutJson { vertices: arr(&layout.vertices), faces: layout.faces.clone(), sharp_edges },
+        )
     }
 
     /// Parses a project from bytes; `file` names it in error messages.
