@@ -62,15 +62,19 @@ pub fn parse(file: &str, bytes: &[u8]) -> Result<PolyMesh, InputError> {
     r.finish(cut_line)
 }
 
-/// A parse error on a last line cut short becomes Truncated.
+/// A syntax error or short face on a last line cut short becomes Truncated.
 fn truncated(e: InputError) -> InputError {
     match e.kind {
-        ErrorKind::Syntax | ErrorKind::ShortFace | ErrorKind::BadIndex => InputError {
-            kind: ErrorKind::Truncated,
-            message: format!("the file ends early, in the middle of this line ({})", e.message),
-            ..e
-        },
+        ErrorKind::Syntax | ErrorKind::ShortFace => cut(e),
         _ => e,
+    }
+}
+
+fn cut(e: InputError) -> InputError {
+    InputError {
+        kind: ErrorKind::Truncated,
+        message: format!("the file ends early, in the middle of this line ({})", e.message),
+        ..e
     }
 }
 
@@ -228,7 +232,7 @@ impl Reader<'_> {
                 _ => i as i64 + 1,
             };
             let e = self.err(line, ErrorKind::BadIndex, format!("{what} refers to vertex {shown}, file has {n}"));
-            return Err(if cut_line == Some(line) { truncated(e) } else { e });
+            return Err(if cut_line == Some(line) { cut(e) } else { e });
         }
         Ok(self.mesh)
     }
@@ -311,6 +315,7 @@ mod tests {
         let e = err(&format!("{v3}f 1 2 3\nv 1.0 2."));
         assert_eq!(e.to_string(), "t.obj:5: the file ends early, in the middle of this line (vertex has 2 coordinates, needs 3)");
         assert_eq!(err(&format!("{v3}f 1 2 3\nf 1 2 9")).kind, ErrorKind::Truncated);
+        assert_eq!(err(&format!("{v3}f 1 2 3\nf 1 2 0")).kind, ErrorKind::BadIndex);
         assert_eq!(err(&format!("{v3}f 1 2 3\nf 1 2 \\\n")).kind, ErrorKind::Truncated);
         // A cut number that still reads is fine.
         assert!(parse("t.obj", format!("{v3}f 1 2 3\nv 1.0 2.0 3.").as_bytes()).is_ok());
