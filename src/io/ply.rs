@@ -219,8 +219,11 @@ impl Source for Binary<'_> {
     }
 }
 
+/// Numbered pieces of the body between newlines.
+type Lines<'a> = std::iter::Enumerate<std::slice::Split<'a, u8, fn(&u8) -> bool>>;
+
 struct Ascii<'a> {
-    pieces: std::iter::Enumerate<std::slice::Split<'a, u8, fn(&u8) -> bool>>,
+    pieces: Lines<'a>,
     toks: std::str::SplitAsciiWhitespace<'a>,
     first_line: usize,
     line: usize,

@@ -102,9 +102,12 @@ struct Line<'a> {
     rest: std::str::SplitAsciiWhitespace<'a>,
 }
 
+/// Numbered pieces of the body between newlines.
+type Lines<'a> = std::iter::Enumerate<std::slice::Split<'a, u8, fn(&u8) -> bool>>;
+
 struct Ascii<'a> {
     file: &'a str,
-    pieces: std::iter::Enumerate<std::slice::Split<'a, u8, fn(&u8) -> bool>>,
+    pieces: Lines<'a>,
     /// The number of the last line when the file does not end in a newline.
     cut_line: Option<usize>,
 }
