@@ -5,6 +5,7 @@
 //! on the web `web` hands the result to the renderer.
 
 pub mod cost;
+pub mod datasets;
 pub mod geom;
 pub mod io;
 
