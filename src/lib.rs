@@ -7,6 +7,7 @@
 pub mod analytic;
 pub mod clock;
 pub mod cost;
+pub mod datasets;
 pub mod geom;
 pub mod io;
 pub mod molds;
