@@ -296,8 +296,19 @@ fn run(cli: Cli) -> Result<(), Fail> {
     }
 }
 
-fn run_example(_name: &str, _out: &Path) -> Result<(), Fail> {
-    Err(Fail(2, "not implemented yet: example".into()))
+fn run_example(name: &str, out: &Path) -> Result<(), Fail> {
+    let d = paneling::datasets::generate(name)
+        .ok_or_else(|| Fail(2, format!("unknown example {name:?} (facade, tower, library)")))?;
+    std::fs::create_dir_all(out).map_err(|e| Fail(1, format!("{}: cannot create: {e}", out.display())))?;
+    write_atomic(&out.join("surface.obj"), paneling::io::obj::write(&d.surface).as_bytes())?;
+    write_atomic(&out.join("layout.obj"), paneling::io::obj::write(&d.layout).as_bytes())?;
+    write_atomic(&out.join("project.paneling.json"), d.to_project().to_json().as_bytes())?;
+    for k in 0..d.paths.len() {
+        let p = d.to_project_with_path(k).expect("path exists");
+        write_atomic(&out.join(format!("project-path{}.paneling.json", k + 1)), p.to_json().as_bytes())?;
+    }
+    eprintln!("{name}: {} surface triangles, {} segments, written to {}", d.surface.faces.len(), d.layout.faces.len(), out.display());
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -10,7 +10,10 @@
 
 pub mod facade;
 pub mod library;
+pub mod to_project;
 pub mod tower;
+
+pub use to_project::project;
 
 use crate::geom::PolyMesh;
 use glam::DVec3;

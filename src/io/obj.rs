@@ -329,3 +329,35 @@ mod tests {
         assert_eq!(e.to_string(), "t.obj:4: face refers to vertex 9, file has 3");
     }
 }
+
+/// Writes a polygon mesh as OBJ (`v`, `f`, and `l` for its polylines), 1-based indices.
+pub fn write(mesh: &PolyMesh) -> String {
+    use std::fmt::Write;
+    let mut s = String::with_capacity(mesh.vertices.len() * 40 + mesh.faces.len() * 24);
+    for v in &mesh.vertices {
+        let _ = writeln!(s, "v {} {} {}", v.x, v.y, v.z);
+    }
+    for (tag, list) in [("f", &mesh.faces), ("l", &mesh.lines)] {
+        for f in list.iter() {
+            s.push_str(tag);
+            for &i in f {
+                let _ = write!(s, " {}", i + 1);
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod write_tests {
+    #[test]
+    fn write_then_parse_round_trips() {
+        let m = super::PolyMesh {
+            vertices: vec![glam::DVec3::ZERO, glam::DVec3::X, glam::DVec3::new(0.1, 1.0 / 3.0, 2.0)],
+            faces: vec![vec![0, 1, 2]],
+            lines: vec![vec![0, 2]],
+        };
+        assert_eq!(super::parse("m.obj", super::write(&m).as_bytes()).unwrap(), m);
+    }
+}
