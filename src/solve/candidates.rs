@@ -1,0 +1,129 @@
+//! Candidate molds: local fits of every enabled type to every segment, their shape signatures,
+//! and the pruned (candidate mold, segment) registrations that say which segments a mold covers.
+
+use crate::io::error::Error;
+use crate::molds::{fit_local, register, signature, signature_distance, Fit, MoldType, Samples, Shape};
+use crate::problem::Problem;
+
+use super::accept::{badness, SegmentSites, Tolerance};
+use super::Progress;
+
+/// The local fits of one segment, one per enabled type (None where a fit failed).
+#[derive(Debug, Clone)]
+pub struct SegmentFits {
+    pub fits: Vec<Option<Fit>>,
+    pub sigs: Vec<[f64; 6]>,
+    /// badness of each local fit (≤ 1: the type alone can make this panel).
+    pub bad: Vec<f64>,
+}
+
+pub fn samples(problem: &Problem, f: usize) -> Samples<'_> {
+    let s = &problem.segments[f];
+    Samples::new(&s.points, &s.normals)
+}
+
+/// Fits every type in `types` to every segment.
+pub fn local_fits(
+    problem: &Problem,
+    types: &[MoldType],
+    sites: &[SegmentSites],
+    tol: &Tolerance,
+    progress: &mut dyn Progress,
+    (from, to): (f64, f64),
+) -> Result<Vec<SegmentFits>, Error> {
+    let n = problem.layout.faces.len();
+    let mut out = Vec::with_capacity(n);
+    for f in 0..n {
+        if f % 16 == 0 {
+            if progress.cancelled() {
+                return Err(Error::Cancelled);
+            }
+            progress.report("fit", from + (to - from) * f as f64 / n as f64);
+        }
+        let s = samples(problem, f);
+        let mut fits = Vec::with_capacity(types.len());
+        let mut sigs = Vec::with_capacity(types.len());
+        let mut bad = Vec::with_capacity(types.len());
+        for &t in types {
+            let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+            match &fit {
+                Some(x) => {
+                    sigs.push(signature(x, &s));
+                    bad.push(badness(problem, f, &sites[f], &x.shape, &x.motion, tol));
+                }
+                None => {
+                    sigs.push([f64::INFINITY; 6]);
+                    bad.push(f64::INFINITY);
+                }
+            }
+            fits.push(fit);
+        }
+        out.push(SegmentFits { fits, sigs, bad });
+    }
+    Ok(out)
+}
+
+/// A candidate mold and the segments it covers (with their motions).
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    pub shape: Shape,
+    pub type_index: usize,
+    pub sig: [f64; 6],
+    /// (segment, motion, badness ≤ 1)
+    pub covers: Vec<(usize, crate::molds::Motion, f64)>,
+}
+
+/// Candidate molds of one type from the local fits, deduplicated in signature space: a fit
+/// within `merge_radius` of an already kept candidate adds nothing new.
+pub fn dedup_candidates(fits: &[SegmentFits], ti: usize, merge_radius: f64) -> Vec<(usize, Shape, [f64; 6])> {
+    // Prefer fits that are themselves acceptable, best first.
+    let mut order: Vec<usize> = (0..fits.len()).filter(|&f| fits[f].fits[ti].is_some()).collect();
+    order.sort_by(|&a, &b| fits[a].bad[ti].total_cmp(&fits[b].bad[ti]).then(a.cmp(&b)));
+    let mut kept: Vec<(usize, Shape, [f64; 6])> = Vec::new();
+    for f in order {
+        let sig = fits[f].sigs[ti];
+        if kept.iter().any(|(_, _, k)| signature_distance(k, &sig) < merge_radius) {
+            continue;
+        }
+        kept.push((f, fits[f].fits[ti].as_ref().expect("filtered").shape.clone(), sig));
+    }
+    kept
+}
+
+/// Registers `shape` to the segments whose own fit of the same type is within `radius` in
+/// signature space (at most `max_pairs` nearest), keeping those it covers.
+#[allow(clippy::too_many_arguments)]
+pub fn coverage(
+    problem: &Problem,
+    fits: &[SegmentFits],
+    sites: &[SegmentSites],
+    tol: &Tolerance,
+    ti: usize,
+    shape: &Shape,
+    sig: &[f64; 6],
+    radius: f64,
+    max_pairs: usize,
+) -> Vec<(usize, crate::molds::Motion, f64)> {
+    let mut near: Vec<(f64, usize)> = fits
+        .iter()
+        .enumerate()
+        .filter_map(|(f, sf)| {
+            let d = signature_distance(sig, &sf.sigs[ti]);
+            (d <= radius).then_some((d, f))
+        })
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    near.truncate(max_pairs);
+    let mut out = Vec::new();
+    for (_, f) in near {
+        let s = samples(problem, f);
+        let init = fits[f].fits[ti].as_ref().map(|x| &x.motion);
+        if let Some(r) = register(shape, &s, init) {
+            let b = badness(problem, f, &sites[f], shape, &r.motion, tol);
+            if b <= 1.0 {
+                out.push((f, r.motion, b));
+            }
+        }
+    }
+    out
+}
