@@ -107,7 +107,8 @@ mod tests {
         let h = height;
         let hxx = (h(x + e, z) - 2.0 * h(x, z) + h(x - e, z)) / (e * e);
         let hzz = (h(x, z + e) - 2.0 * h(x, z) + h(x, z - e)) / (e * e);
-        let hxz = (h(x + e, z + e) - h(x + e, z - e) - h(x - e, z + e) + h(x - e, z - e)) / (4.0 * e * e);
+        let hxz =
+            (h(x + e, z + e) - h(x + e, z - e) - h(x - e, z + e) + h(x - e, z - e)) / (4.0 * e * e);
         (hxx, hzz, hxz)
     }
 
@@ -119,10 +120,16 @@ mod tests {
             assert!(a.abs().max(b.abs()).max(c.abs()) < 2e-3, "flat {a} {b} {c}");
             // Vertical generator: curved in x only.
             let (a, b, c) = hessian(22.5, z);
-            assert!(a < -0.04 && b.abs() < 1e-4 && c.abs() < 1e-4, "vertical {a} {b} {c}");
+            assert!(
+                a < -0.04 && b.abs() < 1e-4 && c.abs() < 1e-4,
+                "vertical {a} {b} {c}"
+            );
             // Horizontal generator: curved in z only.
             let (a, b, c) = hessian(37.5, z);
-            assert!(a.abs() < 1e-4 && c.abs() < 1e-4 && b < -0.002, "horizontal {a} {b} {c}");
+            assert!(
+                a.abs() < 1e-4 && c.abs() < 1e-4 && b < -0.002,
+                "horizontal {a} {b} {c}"
+            );
         }
         // Double-curved dome top: both curvatures clearly nonzero, same sign.
         let (a, b, _) = hessian(54.0, 11.0);

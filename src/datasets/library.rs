@@ -38,7 +38,11 @@ pub fn shell(q: DVec2) -> DVec3 {
     let rho = q.length();
     let psi = FRAC_PI_2 * (0.7 * rho + 0.3 * rho.powi(3));
     // sin(ψ)/ρ, smooth and even in ρ; its limit at the top is (π/2)·0.7.
-    let s = if rho < 1e-12 { FRAC_PI_2 * 0.7 } else { psi.sin() / rho };
+    let s = if rho < 1e-12 {
+        FRAC_PI_2 * 0.7
+    } else {
+        psi.sin() / rho
+    };
     let (x, y, z) = (30.0 * q.x * s, 20.0 * q.y * s, 13.0 * psi.cos().max(0.0));
     let y = y * (1.0 + 0.15 * (PI * x / 60.0).sin()) + 3.0 * (x / 30.0).powi(2) - 1.5;
     let g1 = (-((x - 8.0).powi(2) + (y + 3.0).powi(2)) / 200.0).exp();
@@ -52,7 +56,11 @@ fn lattice() -> (Vec<DVec2>, Vec<[u32; 3]>) {
     let k_max = RINGS;
     let base = |k: usize| if k == 0 { 0 } else { 1 + 3 * k * (k - 1) };
     let idx = |k: usize, s: usize, m: usize| {
-        if k == 0 { 0 } else { (base(k) + (s * k + m) % (6 * k)) as u32 }
+        if k == 0 {
+            0
+        } else {
+            (base(k) + (s * k + m) % (6 * k)) as u32
+        }
     };
     let mut pts = vec![DVec2::ZERO];
     for k in 1..=k_max {
@@ -117,7 +125,11 @@ pub fn generate() -> Dataset {
     let is_boundary = |a: u32, b: u32| !directed.contains_key(&(b, a));
 
     // F: each lattice triangle 3 × 3, ground edges split at their midpoints.
-    let mut b = Builder { domain: Vec::new(), verts: Vec::new(), keys: HashMap::new() };
+    let mut b = Builder {
+        domain: Vec::new(),
+        verts: Vec::new(),
+        keys: HashMap::new(),
+    };
     let mut faces: Vec<Vec<u32>> = Vec::with_capacity(9 * tris.len() + n_boundary);
     let mut centroid = vec![0u32; tris.len()];
     let mut ground_mid: HashMap<(u32, u32), u32> = HashMap::new();
@@ -125,6 +137,7 @@ pub fn generate() -> Dataset {
         let (a, bb, c) = (pts[ia as usize], pts[ib as usize], pts[ic as usize]);
         // Lattice point (i, j) of the triangle = a + i/3 (b − a) + j/3 (c − a).
         let mut local = [[u32::MAX; 4]; 4];
+        #[allow(clippy::needless_range_loop)] // (i, j) are lattice coordinates, not just indices
         for i in 0..=3usize {
             for j in 0..=3 - i {
                 let key = match (i, j) {
@@ -141,7 +154,11 @@ pub fn generate() -> Dataset {
                         } else {
                             (ib, ic, j)
                         };
-                        if p < q { Key::Edge(p, q, num as u8) } else { Key::Edge(q, p, 3 - num as u8) }
+                        if p < q {
+                            Key::Edge(p, q, num as u8)
+                        } else {
+                            Key::Edge(q, p, 3 - num as u8)
+                        }
                     }
                 };
                 let mut q = a + (bb - a) * (i as f64 / 3.0) + (c - a) * (j as f64 / 3.0);
@@ -180,7 +197,10 @@ pub fn generate() -> Dataset {
         for s in sub {
             let split = (0..3).find_map(|e| {
                 let (p, q, r) = (s[e], s[(e + 1) % 3], s[(e + 2) % 3]);
-                middles.iter().find(|mm| mm.0 == p && mm.1 == q).map(|mm| (p, q, r, mm.2))
+                middles
+                    .iter()
+                    .find(|mm| mm.0 == p && mm.1 == q)
+                    .map(|mm| (p, q, r, mm.2))
             });
             match split {
                 Some((p, q, r, m)) => {
@@ -192,7 +212,11 @@ pub fn generate() -> Dataset {
         }
     }
     let f_vertex: Vec<u32> = (0..n as u32).map(|v| b.keys[&Key::Vertex(v)]).collect();
-    let surface = PolyMesh { vertices: b.verts, faces, lines: Vec::new() };
+    let surface = PolyMesh {
+        vertices: b.verts,
+        faces,
+        lines: Vec::new(),
+    };
 
     // Layout: the dual. For each lattice vertex, its triangles in CCW order.
     let mut fan_start: Vec<Option<usize>> = vec![None; n];
@@ -285,15 +309,25 @@ mod tests {
         let hist = valence_histogram(&d.layout);
         let n = d.layout.faces.len();
         assert!((1100..=1400).contains(&n), "{n} panels");
-        assert!(hist[&6] as f64 >= 0.9 * n as f64, "hexagon-dominant: {hist:?}");
+        assert!(
+            hist[&6] as f64 >= 0.9 * n as f64,
+            "hexagon-dominant: {hist:?}"
+        );
         assert!(hist.keys().all(|&k| (5..=6).contains(&k)), "{hist:?}");
         assert!(d.surface.faces.len() >= 16 * n, "F fine enough");
         let worst = check_common(&d);
         assert!(worst < 1e-9, "layout vertices are F vertices: {worst}");
-        let (lo, hi) = d.surface.vertices.iter().fold((DVec3::MAX, DVec3::MIN), |(l, h), &p| (l.min(p), h.max(p)));
+        let (lo, hi) = d
+            .surface
+            .vertices
+            .iter()
+            .fold((DVec3::MAX, DVec3::MIN), |(l, h), &p| (l.min(p), h.max(p)));
         let size = hi - lo;
         assert!(lo.z.abs() < 1e-9, "sits on the ground");
-        assert!((55.0..65.0).contains(&size.x) && (35.0..48.0).contains(&size.y), "{size}");
+        assert!(
+            (55.0..65.0).contains(&size.x) && (35.0..48.0).contains(&size.y),
+            "{size}"
+        );
         assert!((13.0..17.0).contains(&size.z), "{size}");
         // Open at the bottom: F's boundary edges all lie on the ground.
         let dir = check_manifold(&d.surface, "surface");
@@ -301,7 +335,10 @@ mod tests {
         for &(a, b) in dir.keys() {
             if !dir.contains_key(&(b, a)) {
                 boundary += 1;
-                let (pa, pb) = (d.surface.vertices[a as usize], d.surface.vertices[b as usize]);
+                let (pa, pb) = (
+                    d.surface.vertices[a as usize],
+                    d.surface.vertices[b as usize],
+                );
                 assert!(pa.z.abs() < 1e-9 && pb.z.abs() < 1e-9);
             }
         }
@@ -326,8 +363,14 @@ mod tests {
             assert!((100..=200).contains(&path.len()));
             for p in path {
                 assert_eq!(p.z, 0.0);
-                let dist = ground_pts.iter().map(|g| g.distance(p.truncate())).fold(f64::INFINITY, f64::min);
-                assert!((15.0..=30.0).contains(&dist), "path {pi} point {p} at {dist} m");
+                let dist = ground_pts
+                    .iter()
+                    .map(|g| g.distance(p.truncate()))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    (15.0..=30.0).contains(&dist),
+                    "path {pi} point {p} at {dist} m"
+                );
             }
         }
         // Path 1 along the south side (y < 0), path 2 to the east and north.

@@ -72,7 +72,10 @@ pub(crate) fn grid_meshes(
     let cols = rows[0].len();
     let nj = rows.len();
     let quads_u = if periodic_u { cols } else { cols - 1 };
-    assert!(quads_u % sub == 0 && (nj - 1) % sub == 0, "grid not a multiple of sub");
+    assert!(
+        quads_u % sub == 0 && (nj - 1) % sub == 0,
+        "grid not a multiple of sub"
+    );
     let fid = |i: usize, j: usize| (j * cols + i % cols) as u32;
     let mut surface = PolyMesh {
         vertices: rows.iter().flatten().copied().collect(),
@@ -82,9 +85,17 @@ pub(crate) fn grid_meshes(
         for i in 0..quads_u {
             let (a, b, c, d) = (fid(i, j), fid(i + 1, j), fid(i + 1, j + 1), fid(i, j + 1));
             // Alternate the diagonal like a chequerboard so no direction is favoured.
-            let tris = if (i + j) % 2 == 0 { [[a, b, c], [a, c, d]] } else { [[a, b, d], [b, c, d]] };
+            let tris = if (i + j) % 2 == 0 {
+                [[a, b, c], [a, c, d]]
+            } else {
+                [[a, b, d], [b, c, d]]
+            };
             for t in tris {
-                surface.faces.push(if flip { vec![t[0], t[2], t[1]] } else { t.to_vec() });
+                surface.faces.push(if flip {
+                    vec![t[0], t[2], t[1]]
+                } else {
+                    t.to_vec()
+                });
             }
         }
     }
@@ -100,7 +111,11 @@ pub(crate) fn grid_meshes(
     for j in 0..lv {
         for i in 0..lu {
             let q = [lid(i, j), lid(i + 1, j), lid(i + 1, j + 1), lid(i, j + 1)];
-            layout.faces.push(if flip { vec![q[0], q[3], q[2], q[1]] } else { q.to_vec() });
+            layout.faces.push(if flip {
+                vec![q[0], q[3], q[2], q[1]]
+            } else {
+                q.to_vec()
+            });
         }
     }
     (surface, layout)
@@ -148,7 +163,11 @@ pub(crate) mod testutil {
 
     pub fn tri(m: &PolyMesh, f: usize) -> [DVec3; 3] {
         let t = &m.faces[f];
-        [m.vertices[t[0] as usize], m.vertices[t[1] as usize], m.vertices[t[2] as usize]]
+        [
+            m.vertices[t[0] as usize],
+            m.vertices[t[1] as usize],
+            m.vertices[t[2] as usize],
+        ]
     }
 
     /// Nearest triangle of `m` to p by brute force (with a bounding-box cull): (index, distance).
@@ -180,7 +199,10 @@ pub(crate) mod testutil {
     pub fn newell(m: &PolyMesh, f: &[u32]) -> DVec3 {
         let mut n = DVec3::ZERO;
         for k in 0..f.len() {
-            let (p, q) = (m.vertices[f[k] as usize], m.vertices[f[(k + 1) % f.len()] as usize]);
+            let (p, q) = (
+                m.vertices[f[k] as usize],
+                m.vertices[f[(k + 1) % f.len()] as usize],
+            );
             n += p.cross(q);
         }
         n
@@ -193,7 +215,10 @@ pub(crate) mod testutil {
         for (fi, f) in m.faces.iter().enumerate() {
             for k in 0..f.len() {
                 let e = (f[k], f[(k + 1) % f.len()]);
-                assert!(directed.insert(e, fi).is_none(), "{what}: directed edge {e:?} repeated");
+                assert!(
+                    directed.insert(e, fi).is_none(),
+                    "{what}: directed edge {e:?} repeated"
+                );
             }
         }
         directed
@@ -202,15 +227,25 @@ pub(crate) mod testutil {
     /// Checks every requirement shared by the datasets; returns the worst layout-vertex distance.
     pub fn check_common(d: &Dataset) -> f64 {
         let (s, l) = (&d.surface, &d.layout);
-        assert!(s.faces.iter().all(|f| f.len() == 3), "surface must be triangles");
-        assert!(s.faces.len() <= 60_000, "surface too large: {}", s.faces.len());
+        assert!(
+            s.faces.iter().all(|f| f.len() == 3),
+            "surface must be triangles"
+        );
+        assert!(
+            s.faces.len() <= 60_000,
+            "surface too large: {}",
+            s.faces.len()
+        );
         for m in [s, l] {
             for f in &m.faces {
                 assert!(f.iter().all(|&i| (i as usize) < m.vertices.len()));
                 let mut u = f.clone();
                 u.sort_unstable();
                 u.dedup();
-                assert!(u.len() == f.len() && f.len() >= 3, "face {f:?} repeats a vertex");
+                assert!(
+                    u.len() == f.len() && f.len() >= 3,
+                    "face {f:?} repeats a vertex"
+                );
                 assert!(newell(m, f).length() > 1e-6, "zero-area face {f:?}");
             }
             // No duplicate vertices: sweep along x with a 1e-6 m tolerance.
@@ -251,7 +286,11 @@ pub(crate) mod testutil {
             let [a, b, cc] = tri(s, t);
             let nf = (b - a).cross(cc - a).normalize();
             let nl = newell(l, f).normalize();
-            assert!(nf.dot(nl) > 0.7, "layout face {f:?} disagrees with F: {}", nf.dot(nl));
+            assert!(
+                nf.dot(nl) > 0.7,
+                "layout face {f:?} disagrees with F: {}",
+                nf.dot(nl)
+            );
         }
         for p in d.paths.iter().flatten() {
             assert!(p.z.abs() < 1e-12 && p.is_finite());
@@ -272,7 +311,13 @@ pub(crate) mod testutil {
         for (&(a, b), &f) in &dir {
             if a < b && !skip(a, b) {
                 if let Some(&g) = dir.get(&(b, a)) {
-                    worst = worst.max(normal(f).dot(normal(g)).clamp(-1.0, 1.0).acos().to_degrees());
+                    worst = worst.max(
+                        normal(f)
+                            .dot(normal(g))
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees(),
+                    );
                 }
             }
         }

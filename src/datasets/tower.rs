@@ -49,7 +49,12 @@ fn section(z: f64) -> Section {
     let b = 14.5 + 1.5 * (TAU * zeta + PI / 3.0).sin();
     let tau = 0.4 * zeta;
     // The superellipse's corner in the first quadrant (where x'/a = y'/b).
-    Section { a, b, tau, crease: tau + (b / a).atan() }
+    Section {
+        a,
+        b,
+        tau,
+        crease: tau + (b / a).atan(),
+    }
 }
 
 /// Point of the section at polar angle theta.
@@ -93,7 +98,9 @@ fn row(z: f64, n: usize) -> Vec<DVec3> {
 
 pub fn generate() -> Dataset {
     let (nu, nv) = (NU * SUB, NV * SUB);
-    let rows: Vec<Vec<DVec3>> = (0..=nv).map(|j| row(HEIGHT * j as f64 / nv as f64, nu)).collect();
+    let rows: Vec<Vec<DVec3>> = (0..=nv)
+        .map(|j| row(HEIGHT * j as f64 / nv as f64, nu))
+        .collect();
     // Counter-clockwise sections × up = outward normals.
     let (surface, mut layout) = grid_meshes(&rows, SUB, true, false);
     layout.lines = vec![(0..=NV).map(|j| (j * NU) as u32).collect()];
@@ -122,7 +129,11 @@ mod tests {
         assert!(d.surface.faces.len() >= 16 * d.layout.faces.len());
         let worst = check_common(&d);
         assert!(worst < 1e-9, "layout vertices are F vertices: {worst}");
-        let (lo, hi) = d.surface.vertices.iter().fold((DVec3::MAX, DVec3::MIN), |(l, h), &p| (l.min(p), h.max(p)));
+        let (lo, hi) = d
+            .surface
+            .vertices
+            .iter()
+            .fold((DVec3::MAX, DVec3::MIN), |(l, h), &p| (l.min(p), h.max(p)));
         assert!((hi.z - lo.z - HEIGHT).abs() < 1e-9);
         assert!(hi.x - lo.x > 30.0 && hi.y - lo.y > 20.0, "{lo} {hi}");
         // Outward normals: pointing away from the section's centre.
