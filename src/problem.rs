@@ -7,7 +7,7 @@ use crate::cost::CostTable;
 use crate::geom::sampling::{edge_curve_points, normal_on_side, Fan};
 use crate::geom::{Layout, Surface};
 use crate::io::error::{Error, ErrorKind, InputError};
-use crate::io::project::{Project, Thresholds};
+use crate::io::project::{ImportanceJson, Project, Thresholds};
 
 /// Most seam samples per seam.
 pub const MAX_SEAM_SAMPLES: usize = 64;
@@ -53,6 +53,8 @@ pub struct Problem {
     pub segments: Vec<SegmentSamples>,
     /// Kink limit per seam sample (degrees), when the project has importance; indexed like `edges`.
     pub kink_limits: Option<Vec<Vec<f64>>>,
+    /// Importance per seam sample in [0, 1], when the project has importance.
+    pub importance: Option<Vec<Vec<f64>>>,
 }
 
 fn units_to_metres(u: &str) -> Option<f64> {
@@ -158,7 +160,7 @@ impl Problem {
             .map(|f| {
                 let fan = Fan::new(&surface, &layout, f);
                 let m = fan.resolution_for(INTERIOR_TARGET);
-                let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest(x).point).collect();
+                let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest_smooth(x).point).collect();
                 let interior = points.len();
                 let mut normals: Vec<DVec3> = points.iter().map(|&x| surface.closest(x).normal).collect();
                 for &e in &layout.face_edges[f] {
@@ -186,7 +188,72 @@ impl Problem {
             edges,
             segments,
             kink_limits: None,
+            importance: None,
         })
+        .and_then(|mut pr| {
+            pr.set_importance(p)?;
+            Ok(pr)
+        })
+    }
+
+    /// Computes importance and per-sample kink limits from the project's `importance` settings.
+    fn set_importance(&mut self, p: &Project) -> Result<(), Error> {
+        use crate::quality::importance::{eye_points, kink_limit, visibility};
+        let Some(imp) = &p.importance else {
+            if let Some(v) = &p.importance_values {
+                let imp = crate::io::project::ImportanceJson { importance_values: Some(v.clone()), ..Default::default() };
+                return self.set_importance(&Project { importance: Some(ImportanceJson { kink_min_deg: 1.0, kink_max_deg: 6.0, ..imp }), ..p.clone() });
+            }
+            return Ok(());
+        };
+        let (kmin, kmax) = (imp.kink_min_deg, imp.kink_max_deg);
+        if !(kmin.is_finite() && kmax.is_finite() && kmin > 0.0 && kmin <= kmax) {
+            return Err(InputError::element("project", "importance", ErrorKind::OutOfRange,
+                format!("kink_min_deg {kmin} and kink_max_deg {kmax} must be positive with min ≤ max")).into());
+        }
+        let values: Vec<Vec<f64>> = if let Some(v) = &imp.importance_values {
+            if v.len() != self.layout.vertices.len() {
+                return Err(InputError::element("project", "importance_values", ErrorKind::OutOfRange,
+                    format!("has {} values, the layout has {} vertices", v.len(), self.layout.vertices.len())).into());
+            }
+            if let Some(i) = v.iter().position(|x| !x.is_finite() || *x < 0.0 || *x > 1.0) {
+                return Err(InputError::element("project", format!("importance_values[{i}]"), ErrorKind::OutOfRange,
+                    format!("{} must be between 0 and 1", v[i])).into());
+            }
+            self.layout.edges.iter().zip(&self.edges).map(|(edge, site)| {
+                let (a, b) = (v[edge.vertices[0] as usize], v[edge.vertices[1] as usize]);
+                let n = site.curve_points.len();
+                (0..n).map(|k| a + (b - a) * k as f64 / (n - 1).max(1) as f64).collect()
+            }).collect()
+        } else {
+            let mut occluders = Vec::new();
+            for (i, o) in imp.occluders.iter().enumerate() {
+                let verts = o.vertices.iter().map(|v| DVec3::from_array(*v)).collect();
+                occluders.push(Surface::new(&format!("occluder {i}"), verts, o.triangles.clone())?);
+            }
+            for (i, path) in imp.paths.iter().enumerate() {
+                if let Some(k) = path.iter().position(|q| !q.iter().all(|x| x.is_finite())) {
+                    return Err(InputError::element("project", format!("importance.paths[{i}][{k}]"), ErrorKind::NonFinite, "coordinate is NaN or infinite").into());
+                }
+            }
+            let eyes = eye_points(&imp.paths, imp.eye_height);
+            let (lo, hi) = self.surface.bounds();
+            let scale = (hi - lo).length().max(1e-9);
+            let centres: Vec<DVec3> = self.segments.iter().map(|s| s.fan.centre).collect();
+            let surface = &self.surface;
+            let layout = &self.layout;
+            self.edges.iter().map(|site| {
+                let f = layout.edges[site.edge].faces[0] as usize;
+                site.curve_points.iter().map(|&c| {
+                    let n = crate::geom::sampling::normal_on_side(surface, c, centres[f]);
+                    visibility(surface, &occluders, &eyes, c, n, scale)
+                }).collect()
+            }).collect()
+        };
+        self.kink_limits = Some(values.iter().map(|v| v.iter().map(|&i| kink_limit(i, kmin, kmax)).collect()).collect());
+        // The global threshold becomes the loosest limit (for reporting and baselines).
+        self.importance = Some(values);
+        Ok(())
     }
 
     /// The kink limit (degrees) at sample `k` of edge `e`.

@@ -11,6 +11,7 @@ use paneling::io::mesh_file::read_mesh;
 use paneling::io::project::Project;
 use paneling::io::report::Report;
 use paneling::problem::Problem;
+use paneling::solve::baseline::KMeansOn;
 use paneling::solve::{self, Method, Options, Progress};
 
 #[derive(Parser)]
@@ -284,9 +285,11 @@ impl InputArgs {
 fn run(cli: Cli) -> Result<(), Fail> {
     match cli.cmd {
         Cmd::Solve(a) => run_solve(&a, Method::Solve),
-        Cmd::Baseline { method, molds: _, args } => match method.as_str() {
+        Cmd::Baseline { method, molds, args } => match method.as_str() {
             "custom" => run_solve(&args, Method::Custom),
-            "local" | "kmeans-radius" | "kmeans-curvature" => Err(Fail(2, format!("not implemented yet: baseline --method {method}"))),
+            "local" => run_solve(&args, Method::Local),
+            "kmeans-radius" => run_solve(&args, Method::KMeans { k: molds, on: KMeansOn::Radius }),
+            "kmeans-curvature" => run_solve(&args, Method::KMeans { k: molds, on: KMeansOn::Curvature }),
             other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature)"))),
         },
         Cmd::Sweep { .. } => Err(Fail(2, "not implemented yet: sweep".into())),

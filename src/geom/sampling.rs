@@ -23,12 +23,14 @@ pub fn normal_on_side(surface: &Surface, p: DVec3, toward: DVec3) -> DVec3 {
     surface.smooth_normal(h.triangle, bary)
 }
 
-/// Curve points of one layout edge: `n` chord samples (endpoints included) projected onto F.
+/// Curve points of one layout edge: `n` chord samples (endpoints included) projected onto F
+/// and lifted onto its smooth interpolation ([`Surface::lift`]): the curve network starts on
+/// the design surface rather than on its facets (a displacement of at most the facets' sagitta).
 pub fn edge_curve_points(surface: &Surface, a: DVec3, b: DVec3, n: usize) -> Vec<DVec3> {
     (0..n)
         .map(|k| {
             let t = if n == 1 { 0.5 } else { k as f64 / (n - 1) as f64 };
-            surface.closest(a.lerp(b, t)).point
+            surface.closest_smooth(a.lerp(b, t)).point
         })
         .collect()
 }

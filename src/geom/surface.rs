@@ -127,6 +127,29 @@ impl Surface {
         if n == DVec3::ZERO { self.face_normals[t] } else { n }
     }
 
+    /// Phong-tessellation lift of barycentric point `bary` of triangle `t` onto the smooth
+    /// surface that F's corner normals describe (shape factor ½, which reproduces a circle's
+    /// curvature to second order: a cylinder meshed with chord angle θ is recovered to O(θ⁴)).
+    /// Used for sample points and curve points, so fits see the design surface, not its facets.
+    pub fn lift(&self, t: usize, bary: [f64; 3]) -> DVec3 {
+        let tri = self.triangles[t];
+        let p = self.point_at(t, bary);
+        let mut q = DVec3::ZERO;
+        for k in 0..3 {
+            let v = self.vertices[tri[k] as usize];
+            let n = self.corner_normals[t][k];
+            q += (p - n * (p - v).dot(n)) * bary[k];
+        }
+        p * 0.5 + q * 0.5
+    }
+
+    /// Closest point on F, lifted onto the smooth surface (see [`Surface::lift`]).
+    pub fn closest_smooth(&self, q: DVec3) -> Hit {
+        let h = self.closest(q);
+        let p = self.lift(h.triangle, h.bary);
+        Hit { point: p, ..h }
+    }
+
     /// The point at barycentric coordinates of triangle `t`.
     pub fn point_at(&self, t: usize, bary: [f64; 3]) -> DVec3 {
         let [a, b, c] = self.triangles[t].map(|i| self.vertices[i as usize]);
@@ -248,6 +271,25 @@ mod tests {
         let left = s.closest(DVec3::new(0.25, 0.5, 1.0));
         let right = s.closest(DVec3::new(0.75, 0.5, 1.0));
         assert!(left.normal.dot(right.normal).abs() < 1e-9, "normals {:?} {:?}", left.normal, right.normal);
+    }
+
+    #[test]
+    fn lift_recovers_a_cylinder() {
+        // 16 facets over 1 rad on radius 1: sagitta ~ 1e-3; the lift is far closer.
+        let s = grid(16, |u, v| DVec3::new(u.sin(), v, u.cos()));
+        let mut worst_flat: f64 = 0.0;
+        let mut worst_lift: f64 = 0.0;
+        for k in 1..40 {
+            let a = 0.1 + 0.8 * k as f64 / 40.0;
+            let q = DVec3::new(a.sin(), 0.3 + 0.01 * k as f64, a.cos());
+            let flat = s.closest(q);
+            let lifted = s.closest_smooth(q);
+            let r = |p: DVec3| (p.x * p.x + p.z * p.z).sqrt();
+            worst_flat = worst_flat.max((r(flat.point) - 1.0).abs());
+            worst_lift = worst_lift.max((r(lifted.point) - 1.0).abs());
+        }
+        assert!(worst_flat > 2e-4, "{worst_flat}");
+        assert!(worst_lift < worst_flat / 50.0, "lift {worst_lift} flat {worst_flat}");
     }
 
     #[test]

@@ -43,6 +43,8 @@ pub struct Evaluation {
     pub max_kink_sharp_deg: f64,
     pub max_deviation_mm: f64,
     pub violations: usize,
+    /// Per panel: takes part in at least one violation.
+    pub bad_panels: Vec<bool>,
     /// Seams where every custom panel pair kinks: F itself is not smooth there.
     pub surface_kinks: Vec<(usize, f64)>,
 }
@@ -68,6 +70,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mut panels = vec![PanelEval::default(); np];
     let mut ev = Evaluation::default();
     let mut violations = 0usize;
+    let mut bad_panels = vec![false; np];
     let tiny = 1e-9;
     for (e, edge) in problem.layout.seams() {
         let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
@@ -99,6 +102,8 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             let bad_kink = edge.sharp.is_none() && kink > limit + tiny;
             if div > div_tol + tiny || bad_kink || dev_c.max(dev_i).max(dev_j) > dev_tol + tiny {
                 violations += 1;
+                bad_panels[fi] = true;
+                bad_panels[fj] = true;
             }
             if custom_pair && bad_kink {
                 worst_custom_kink = worst_custom_kink.max(kink);
@@ -138,6 +143,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             let dev = problem.surface.distance(p) / mm;
             if dev > dev_tol + tiny {
                 violations += 1;
+                bad_panels[i] = true;
             }
             pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
             pe.interior_points.push(p);
@@ -151,6 +157,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 let dev = problem.surface.distance(p) / mm;
                 if dev > dev_tol + tiny {
                     violations += 1;
+                    bad_panels[i] = true;
                 }
                 pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
             }
@@ -161,5 +168,6 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     }
     ev.panels = panels;
     ev.violations = violations;
+    ev.bad_panels = bad_panels;
     ev
 }

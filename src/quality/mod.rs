@@ -4,3 +4,4 @@
 pub mod metrics;
 pub mod check;
 pub mod sharp;
+pub mod importance;

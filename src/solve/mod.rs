@@ -1,6 +1,13 @@
 //! The solver entry point: options, progress/cancel, and the pipeline
 //! problem → candidates → discrete/continuous rounds → guarantee → verify → report.
 
+pub mod accept;
+pub mod baseline;
+pub mod candidates;
+pub mod depot;
+pub mod discrete;
+pub mod upgrade;
+
 use std::collections::BTreeMap;
 
 use crate::clock::Stopwatch;
@@ -36,6 +43,10 @@ pub enum Method {
     Solve,
     /// Every panel its own custom mold.
     Custom,
+    /// Each segment the cheapest type whose own local fit is acceptable, own molds.
+    Local,
+    /// K cylinder molds from k-means on radius or curvature.
+    KMeans { k: usize, on: baseline::KMeansOn },
 }
 
 /// Solver options that are not part of the project.
@@ -78,8 +89,34 @@ pub fn solve_problem(
     if progress.cancelled() {
         return Err(Error::Cancelled);
     }
+    let settings = depot::DepotSettings::default();
+    let mut stage = Stopwatch::start();
+    let mut lap = |name: &str, seconds: &mut BTreeMap<String, f64>| {
+        seconds_add(seconds, name, stage.seconds());
+        stage = Stopwatch::start();
+    };
     let paneling = match options.method {
-        Method::Custom | Method::Solve => Paneling::all_custom(problem),
+        Method::Custom => Paneling::all_custom(problem),
+        method => {
+            let prep = depot::prepare(problem, &settings, progress, (0.05, 0.4))?;
+            lap("fit", &mut seconds);
+            match method {
+                Method::Local => {
+                    let mut p = baseline::local(problem, &prep);
+                    upgrade::guarantee(problem, Some(&prep), &mut p);
+                    p
+                }
+                Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
+                _ => {
+                    let mut p = depot::search(problem, &prep, &settings, progress)?;
+                    lap("depot", &mut seconds);
+                    progress.report("guarantee", 0.9);
+                    upgrade::guarantee(problem, Some(&prep), &mut p);
+                    lap("guarantee", &mut seconds);
+                    p
+                }
+            }
+        }
     };
     progress.report("verify", 0.95);
     let t = Stopwatch::start();

@@ -1,0 +1,56 @@
+//! Known answers: exact surfaces come back as the mold they are.
+
+use paneling::analytic;
+use paneling::io::project::Project;
+use paneling::io::report::Report;
+use paneling::problem::Problem;
+use paneling::quality::check::check;
+use paneling::solve::{solve, Method, NoProgress, Options};
+
+fn run(p: &Project, method: Method) -> Report {
+    let out = solve(p, &Options { method }, &mut NoProgress).expect("solve");
+    let c = check(&Problem::from_project(p).unwrap(), &out.report);
+    assert!(c.problems.is_empty(), "check: {:?}", c.problems);
+    out.report
+}
+
+#[test]
+fn cylinder_patch_gives_one_cylinder_mold() {
+    let p = analytic::cylinder(8.0, 1.5, 8.0, 6, 4);
+    let r = run(&p, Method::Solve);
+    assert!(r.valid);
+    assert_eq!(r.molds.len(), 1, "molds {:?}", r.summary.molds_by_type);
+    assert_eq!(r.molds[0].kind, "cylinder");
+    assert!((r.molds[0].params["radius"] - 8.0).abs() < 0.01 * 8.0, "radius {}", r.molds[0].params["radius"]);
+    assert!(r.summary.max_divergence_mm < 0.5, "div {}", r.summary.max_divergence_mm);
+    assert!(r.summary.max_kink_deg < 0.1, "kink {}", r.summary.max_kink_deg);
+}
+
+#[test]
+fn plane_gives_one_plane_mold() {
+    let r = run(&analytic::plane(6.0, 4.0, 6, 4), Method::Solve);
+    assert!(r.valid);
+    assert_eq!(r.molds.len(), 1);
+    assert_eq!(r.molds[0].kind, "plane");
+    assert!(r.summary.max_divergence_mm < 1e-6 && r.summary.max_kink_deg < 1e-6);
+}
+
+#[test]
+fn torus_band_uses_at_most_one_mold_per_row() {
+    let p = analytic::torus_band(20.0, 5.0, 0.4, 0.8, 8, 2);
+    let r = run(&p, Method::Solve);
+    assert!(r.valid);
+    assert!(r.molds.len() <= 2, "molds {:?}", r.summary.molds_by_type);
+    assert!(r.summary.max_kink_deg < 1.0);
+}
+
+#[test]
+fn local_baseline_on_exact_surfaces() {
+    let r = run(&analytic::cylinder(8.0, 1.5, 8.0, 6, 4), Method::Local);
+    assert!(r.panels.iter().all(|p| p.kind == "cylinder"), "{:?}", r.summary.panels_by_type);
+    for m in &r.molds {
+        assert!((m.params["radius"] - 8.0).abs() < 0.01 * 8.0);
+    }
+    let r = run(&analytic::plane(6.0, 4.0, 6, 4), Method::Local);
+    assert!(r.panels.iter().all(|p| p.kind == "plane"));
+}
