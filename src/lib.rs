@@ -7,5 +7,6 @@
 pub mod cost;
 pub mod geom;
 pub mod io;
+pub mod molds;
 
 pub use io::error::{Error, ErrorKind, InputError, Result};

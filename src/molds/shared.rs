@@ -1,0 +1,147 @@
+//! Shared refit: one shape over several segments, each with its own motion, by LM on the
+//! block-arrow normal equations (per-segment 6×6 motion blocks coupled only through the shape
+//! block), solved with the Schur complement onto the shape parameters.
+
+use glam::DVec3;
+
+use super::fit::{eval_fit, step_motion, NFIT};
+use super::lm::{solve_sym, Normal};
+use super::register::centre_and_size;
+use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
+
+/// Most cost passes (each over all segments).
+const MAX_EVAL: usize = 40;
+
+/// Refits one shape over several segments, each with its own motion, warm-started from
+/// `motions` (one per segment). Returns the shape, the motions, and per segment the weighted RMS
+/// and the maximum distance of its samples to its placed panel. None for `Custom`, an invalid
+/// shape, no segments, or `segs.len() != motions.len()`.
+pub fn refit_shared(
+    shape: &Shape,
+    segs: &[Samples],
+    motions: &[Motion],
+) -> Option<(Shape, Vec<Motion>, Vec<f64>, Vec<f64>)> {
+    if segs.is_empty() || segs.len() != motions.len() || !shape.is_valid() {
+        return None;
+    }
+    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions)), custom => None)
+}
+
+fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) -> (Vec<Normal<NFIT>>, f64) {
+    let nes: Vec<Normal<NFIT>> =
+        segs.iter().zip(ms).zip(centres).map(|((s, m), c)| eval_fit(k, m, s, m.to_mold(*c))).collect();
+    let cost = nes.iter().map(|n| n.cost).sum();
+    (nes, cost)
+}
+
+fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<Motion>, Vec<f64>, Vec<f64>) {
+    let np = K::NP;
+    let centres: Vec<DVec3> = segs.iter().map(|s| centre_and_size(s).0).collect();
+    let (mut k, mut ms) = (k0, motions.to_vec());
+    let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
+    let mut lambda = 1e-4;
+    let mut evals = 1;
+    while evals < MAX_EVAL && cost > 1e-300 {
+        // Schur complement onto the shape block.
+        let mut sm = [[0.0; MAX_PARAMS]; MAX_PARAMS];
+        let mut rhs = [0.0; MAX_PARAMS];
+        let mut c_diag = [0.0; MAX_PARAMS];
+        // Per segment: A⁻¹ g and A⁻¹ B (columns).
+        let mut ainv: Vec<([f64; 6], [[f64; 6]; MAX_PARAMS])> = Vec::with_capacity(segs.len());
+        for ne in &nes {
+            let mut a = [[0.0; 6]; 6];
+            for i in 0..6 {
+                a[i][i..6].copy_from_slice(&ne.a[i][i..6]);
+            }
+            let g: [f64; 6] = ne.g[..6].try_into().unwrap();
+            let ag = solve_sym(&a, &g, 6, lambda);
+            let mut ab = [[0.0; 6]; MAX_PARAMS];
+            for j in 0..np {
+                let col: [f64; 6] = std::array::from_fn(|i| ne.a[i][6 + j]);
+                ab[j] = solve_sym(&a, &col, 6, lambda);
+            }
+            for i in 0..np {
+                rhs[i] += -ne.g[6 + i] + (0..6).map(|r| ne.a[r][6 + i] * ag[r]).sum::<f64>();
+                c_diag[i] += ne.a[6 + i][6 + i];
+                for j in i..np {
+                    sm[i][j] += ne.a[6 + i][6 + j] - (0..6).map(|r| ne.a[r][6 + i] * ab[j][r]).sum::<f64>();
+                }
+            }
+            ainv.push((ag, ab));
+        }
+        for i in 0..np {
+            sm[i][i] += lambda * c_diag[i];
+        }
+        let ds = solve_sym(&sm, &rhs, np, 0.0);
+        let k2 = k.stepped(&ds[..np]);
+        let ms2: Vec<Motion> = ms
+            .iter()
+            .zip(&ainv)
+            .zip(&centres)
+            .map(|((m, (ag, ab)), c)| {
+                let dm: [f64; 6] = std::array::from_fn(|r| -(ag[r] + (0..np).map(|j| ab[j][r] * ds[j]).sum::<f64>()));
+                step_motion(m, &dm, *c)
+            })
+            .collect();
+        evals += 1;
+        if !k2.valid() {
+            lambda *= 4.0;
+            continue;
+        }
+        let (nes2, cost2) = evaluate(&k2, &ms2, segs, &centres);
+        if cost2 < cost && cost2.is_finite() {
+            let gain = cost - cost2;
+            (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
+            lambda = (lambda / 3.0).max(1e-15);
+            if gain <= 1e-13 * cost {
+                break;
+            }
+        } else {
+            lambda *= 4.0;
+            if lambda > 1e12 {
+                break;
+            }
+        }
+    }
+    let rms = nes.iter().map(|n| n.rms()).collect();
+    let max = nes.iter().map(|n| n.max).collect();
+    (k.to_shape(), ms, rms, max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::synth::{patch, random_motion, Lcg};
+    use super::super::{register, MoldType};
+    use super::*;
+
+    /// Three patches of one torus at different latitudes, a perturbed starting shape with each
+    /// patch registered to it: the shared refit recovers the torus and zero residuals.
+    #[test]
+    fn recovers_a_shared_torus_and_cylinder() {
+        for (truth, start, centres) in [
+            (
+                Shape::new(MoldType::Torus, &[9.0, 3.0]),
+                Shape::new(MoldType::Torus, &[8.7, 3.1]),
+                vec![DVec3::new(12.0, 0.0, 0.0), DVec3::new(9.0 + 3.0 * 1.0f64.cos(), 0.0, 3.0 * 1.0f64.sin()), DVec3::new(9.0 + 3.0 * 2.5f64.cos(), 0.0, 3.0 * 2.5f64.sin())],
+            ),
+            (Shape::new(MoldType::Cylinder, &[5.0]), Shape::new(MoldType::Cylinder, &[5.3]), vec![DVec3::new(0.0, 0.0, 5.0), DVec3::new(5.0, 3.0, 0.0)]),
+        ] {
+            let mut rng = Lcg::new(8);
+            let patches: Vec<_> = centres
+                .iter()
+                .map(|c| {
+                    let m = random_motion(&mut rng, 10.0);
+                    patch(&truth, *c, rng.range(0.0, 3.0), 2.0, 8, &m, 0.0, &mut rng)
+                })
+                .collect();
+            let segs: Vec<Samples> = patches.iter().map(|p| p.samples()).collect();
+            let ms: Vec<Motion> = segs.iter().map(|s| register(&start, s, None).unwrap().motion).collect();
+            let (shape, _, rms, max) = refit_shared(&start, &segs, &ms).unwrap();
+            for (a, b) in shape.params.iter().zip(&truth.params) {
+                assert!((a - b).abs() < 1e-6 * b, "{:?} vs {:?}", shape.params, truth.params);
+            }
+            assert!(rms.iter().all(|r| *r < 1e-9) && max.iter().all(|r| *r < 1e-8), "{rms:?}");
+        }
+        assert!(refit_shared(&Shape::new(MoldType::Plane, &[]), &[], &[]).is_none());
+    }
+}
