@@ -11,9 +11,12 @@ pub mod datasets;
 pub mod geom;
 pub mod io;
 pub mod molds;
+<<<<<<< HEAD
 pub mod problem;
 pub mod quality;
 pub mod solution;
 pub mod solve;
+=======
+>>>>>>> molds
 
 pub use io::error::{Error, ErrorKind, InputError, Result};
