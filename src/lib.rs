@@ -11,12 +11,9 @@ pub mod datasets;
 pub mod geom;
 pub mod io;
 pub mod molds;
-<<<<<<< HEAD
 pub mod problem;
 pub mod quality;
 pub mod solution;
 pub mod solve;
-=======
->>>>>>> molds
 
 pub use io::error::{Error, ErrorKind, InputError, Result};
