@@ -53,7 +53,7 @@ pub fn cylinder(r: f64, angle: f64, h: f64, nu: usize, nv: usize) -> Project {
     grid_project(&|u, v| {
         let a = (u - 0.5) * angle;
         DVec3::new(r * a.sin(), v * h, r * a.cos())
-    }, nu, nv, 4)
+    }, nu, nv, 8)
 }
 
 /// A band of a torus (axis z): major radius `big`, minor `small`, around the outer equator
@@ -64,7 +64,7 @@ pub fn torus_band(big: f64, small: f64, lat: f64, sweep: f64, nu: usize, nv: usi
         let th = (v - 0.5) * 2.0 * lat;
         let rr = big + small * th.cos();
         DVec3::new(rr * phi.cos(), rr * phi.sin(), small * th.sin())
-    }, nu, nv, 4)
+    }, nu, nv, 8)
 }
 
 /// A sphere cap of radius `r` around +z, side `s` (approximately, as an angle `s / r`).
@@ -72,7 +72,7 @@ pub fn sphere_cap(r: f64, s: f64, nu: usize, nv: usize) -> Project {
     grid_project(&|u, v| {
         let (a, b) = ((u - 0.5) * s / r, (v - 0.5) * s / r);
         DVec3::new(a.tan(), b.tan(), 1.0).normalize() * r
-    }, nu, nv, 4)
+    }, nu, nv, 8)
 }
 
 /// A patch of a right circular cone with apex at the origin, axis z, half-angle `alpha`
@@ -82,7 +82,7 @@ pub fn cone(alpha: f64, s0: f64, s1: f64, sweep: f64, nu: usize, nv: usize) -> P
         let phi = (u - 0.5) * sweep;
         let s = s0 + v * (s1 - s0);
         DVec3::new(s * alpha.sin() * phi.cos(), s * alpha.sin() * phi.sin(), s * alpha.cos())
-    }, nu, nv, 4)
+    }, nu, nv, 8)
 }
 
 /// The seed's Fig. 7 toy: a strip of circle arcs of radii from `r0` down to `r1`, joined with

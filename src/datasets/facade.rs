@@ -24,7 +24,7 @@ pub const HEIGHT: f64 = 20.0;
 /// Panels along x and z; F subdivisions per panel edge.
 const NX: usize = 40;
 const NZ: usize = 10;
-const SUB: usize = 4;
+const SUB: usize = 8;
 
 /// Partition-of-unity weights of the four regions at x.
 fn weights(x: f64) -> [f64; 4] {

@@ -26,7 +26,7 @@ pub const HEIGHT: f64 = 150.0;
 /// Panels around and up; F subdivisions per panel edge.
 const NU: usize = 40;
 const NV: usize = 25;
-const SUB: usize = 4;
+const SUB: usize = 8;
 /// Prow: relative bulge c and angular width w (radians).
 const PROW: f64 = 0.15;
 const PROW_WIDTH: f64 = 0.35;

@@ -17,12 +17,12 @@ use crate::problem::Problem;
 #[derive(Debug, Clone, Copy)]
 pub struct SiteSample {
     pub point: DVec3,
-    /// F's normal on this segment's side.
+    /// The common reference normal both panels of the seam are measured against.
     pub normal: DVec3,
-    /// Kink limit in radians (infinite on sharp seams and boundary edges).
-    pub kink_limit: f64,
-    /// False on boundary edges (no neighbour: only deviation counts).
-    pub seam: bool,
+    /// Allowed angle to the reference, radians (infinite on sharp seams and boundary edges).
+    pub kink_allow: f64,
+    /// Allowed distance from the curve point (model units).
+    pub div_allow: f64,
 }
 
 /// Per-segment acceptance data.
@@ -31,34 +31,68 @@ pub struct SegmentSites {
     pub samples: Vec<SiteSample>,
 }
 
-impl SegmentSites {
-    pub fn build(problem: &Problem, f: usize) -> SegmentSites {
-        let centre = problem.segments[f].fan.centre;
-        let mut samples = Vec::new();
-        for &e in &problem.layout.face_edges[f] {
-            let e = e as usize;
-            let edge = &problem.layout.edges[e];
-            for (k, &c) in problem.edges[e].curve_points.iter().enumerate() {
-                let kink_limit = if edge.is_seam() && edge.sharp.is_none() { problem.kink_limit(e, k).to_radians() } else { f64::INFINITY };
-                samples.push(SiteSample { point: c, normal: normal_on_side(&problem.surface, c, centre), kink_limit, seam: edge.is_seam() });
-            }
-        }
-        SegmentSites { samples }
-    }
-}
-
 /// Tolerances for acceptance, in model units and as shares of the thresholds.
 #[derive(Debug, Clone, Copy)]
 pub struct Tolerance {
+    pub share: f64,
     pub divergence: f64,
-    pub kink_share: f64,
     pub deviation: f64,
 }
 
 impl Tolerance {
     pub fn new(problem: &Problem, share: f64) -> Tolerance {
-        Tolerance { divergence: share * problem.divergence_tol(), kink_share: share, deviation: problem.deviation_tol() }
+        Tolerance { share, divergence: problem.divergence_tol(), deviation: problem.deviation_tol() }
     }
+}
+
+/// Builds every segment's acceptance samples. `reference(e, k)` gives the common reference
+/// normal at sample k of seam e (e.g. the mean of the two segments' best local fits). The
+/// allowances leave room for a custom neighbour: a custom panel is F itself, whose facets lie
+/// `sag` from the smooth curve point and whose normal differs from the reference by some angle.
+pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize, usize) -> DVec3) -> Vec<SegmentSites> {
+    let delta = tol.divergence;
+    // Per edge sample: (reference normal, kink allowance, divergence allowance).
+    let per_edge: Vec<Vec<(DVec3, f64, f64)>> = problem
+        .layout
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(e, edge)| {
+            problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
+                if !edge.is_seam() {
+                    return (DVec3::Z, f64::INFINITY, tol.deviation);
+                }
+                let sag = problem.surface.distance(c);
+                // Room for a custom neighbour where one can fit at all (where F's facets alone
+                // break the threshold, a custom neighbour is hopeless and not planned for).
+                let room = |share_limit: f64, used: f64, limit: f64| if used < limit { share_limit.min(limit - used) } else { share_limit };
+                let div = room(tol.share * delta, sag, delta);
+                if edge.sharp.is_some() {
+                    return (DVec3::Z, f64::INFINITY, div);
+                }
+                let r = reference(e, k);
+                let limit = problem.kink_limit(e, k).to_radians();
+                let custom_angle = edge.faces.iter().map(|&f| {
+                    let n = normal_on_side(&problem.surface, c, problem.segments[f as usize].fan.centre);
+                    n.cross(r).length().atan2(n.dot(r))
+                }).fold(0.0, f64::max);
+                (r, room(tol.share * limit, custom_angle, limit), div)
+            }).collect()
+        })
+        .collect();
+    (0..problem.layout.faces.len())
+        .map(|f| {
+            let mut samples = Vec::new();
+            for &e in &problem.layout.face_edges[f] {
+                let e = e as usize;
+                for (k, &c) in problem.edges[e].curve_points.iter().enumerate() {
+                    let (normal, kink_allow, div_allow) = per_edge[e][k];
+                    samples.push(SiteSample { point: c, normal, kink_allow, div_allow });
+                }
+            }
+            SegmentSites { samples }
+        })
+        .collect()
 }
 
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all
@@ -68,12 +102,11 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
     for s in &sites.samples {
         let (p, n) = project_world(shape, motion, s.point);
         let d = (p - s.point).length();
-        let allow = if s.seam { tol.divergence } else { tol.deviation };
-        worst = worst.max(d / allow);
-        if s.kink_limit.is_finite() {
+        worst = worst.max(if s.div_allow > 0.0 { d / s.div_allow } else { f64::INFINITY });
+        if s.kink_allow.is_finite() {
             let n = if n.dot(s.normal) < 0.0 { -n } else { n };
             let ang = n.cross(s.normal).length().atan2(n.dot(s.normal));
-            worst = worst.max(ang / (tol.kink_share * s.kink_limit));
+            worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
         }
         if worst > 1e6 {
             return worst;

@@ -26,8 +26,6 @@ pub fn samples(problem: &Problem, f: usize) -> Samples<'_> {
 pub fn local_fits(
     problem: &Problem,
     types: &[MoldType],
-    sites: &[SegmentSites],
-    tol: &Tolerance,
     progress: &mut dyn Progress,
     (from, to): (f64, f64),
 ) -> Result<Vec<SegmentFits>, Error> {
@@ -46,21 +44,29 @@ pub fn local_fits(
         let mut bad = Vec::with_capacity(types.len());
         for &t in types {
             let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
-            match &fit {
-                Some(x) => {
-                    sigs.push(signature(x, &s));
-                    bad.push(badness(problem, f, &sites[f], &x.shape, &x.motion, tol));
-                }
-                None => {
-                    sigs.push([f64::INFINITY; 6]);
-                    bad.push(f64::INFINITY);
-                }
-            }
+            sigs.push(fit.as_ref().map(|x| signature(x, &s)).unwrap_or([f64::INFINITY; 6]));
+            bad.push(f64::INFINITY);
             fits.push(fit);
         }
         out.push(SegmentFits { fits, sigs, bad });
     }
     Ok(out)
+}
+
+/// Fills in the badness of every local fit.
+pub fn rate_fits(problem: &Problem, fits: &mut [SegmentFits], sites: &[SegmentSites], tol: &Tolerance) {
+    for (f, sf) in fits.iter_mut().enumerate() {
+        for (ti, fit) in sf.fits.iter().enumerate() {
+            if let Some(x) = fit {
+                sf.bad[ti] = badness(problem, f, &sites[f], &x.shape, &x.motion, tol);
+            }
+        }
+    }
+}
+
+/// The best local fit of a segment (lowest RMS), if any.
+pub fn best_fit(sf: &SegmentFits) -> Option<&Fit> {
+    sf.fits.iter().flatten().min_by(|a, b| a.rms.total_cmp(&b.rms))
 }
 
 /// A candidate mold and the segments it covers (with their motions).

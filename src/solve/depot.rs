@@ -7,8 +7,13 @@ use crate::molds::{refit_shared, signature, Fit, MoldType, Motion, Samples, Shap
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
-use super::accept::{SegmentSites, Tolerance};
-use super::candidates::{coverage, dedup_candidates, local_fits, samples, Candidate, SegmentFits};
+use glam::DVec3;
+
+use crate::geom::sampling::normal_on_side;
+use crate::molds::project_world;
+
+use super::accept::{build_sites, SegmentSites, Tolerance};
+use super::candidates::{best_fit, coverage, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
 use super::discrete::{self, Assignment, Instance};
 use super::Progress;
 
@@ -48,9 +53,26 @@ pub struct Prepared {
 
 pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Prepared, Error> {
     let types = enabled_types(problem);
-    let sites: Vec<SegmentSites> = (0..problem.layout.faces.len()).map(|f| SegmentSites::build(problem, f)).collect();
     let tol = Tolerance::new(problem, settings.share);
-    let fits = local_fits(problem, &types, &sites, &tol, progress, span)?;
+    let mut fits = local_fits(problem, &types, progress, span)?;
+    // The common reference normal at a seam sample: the mean of the two segments' best fits.
+    let reference = |e: usize, k: usize| -> DVec3 {
+        let edge = &problem.layout.edges[e];
+        let c = problem.edges[e].curve_points[k];
+        let mut sum = DVec3::ZERO;
+        for &f in &edge.faces {
+            let f = f as usize;
+            let front = normal_on_side(&problem.surface, c, problem.segments[f].fan.centre);
+            let n = match best_fit(&fits[f]) {
+                Some(fit) => project_world(&fit.shape, &fit.motion, c).1,
+                None => front,
+            };
+            sum += if n.dot(front) < 0.0 { -n } else { n };
+        }
+        sum.normalize_or_zero()
+    };
+    let sites = build_sites(problem, &tol, &reference);
+    rate_fits(problem, &mut fits, &sites, &tol);
     Ok(Prepared { types, sites, tol, fits })
 }
 
