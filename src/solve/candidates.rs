@@ -1,6 +1,8 @@
 //! Candidate molds: local fits of every enabled type to every segment, their shape signatures,
 //! and the pruned (candidate mold, segment) registrations that say which segments a mold covers.
 
+use glam::DVec3;
+
 use crate::io::error::Error;
 use crate::molds::{fit_local, register, signature, signature_distance, Fit, MoldType, Samples, Shape};
 use crate::problem::Problem;
@@ -20,6 +22,29 @@ pub struct SegmentFits {
 pub fn samples(problem: &Problem, f: usize) -> Samples<'_> {
     let s = &problem.segments[f];
     Samples::new(&s.points, &s.normals)
+}
+
+/// A thinned copy of each segment's samples (about a third) for fast trial registrations.
+#[derive(Debug, Clone)]
+pub struct Coarse {
+    pub points: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+}
+
+impl Coarse {
+    pub fn build(problem: &Problem) -> Vec<Coarse> {
+        problem
+            .segments
+            .iter()
+            .map(|s| {
+                let keep: Vec<usize> = (0..s.points.len()).filter(|&i| i % 3 == 0 || i >= s.interior && (i - s.interior) % 2 == 0).collect();
+                Coarse { points: keep.iter().map(|&i| s.points[i]).collect(), normals: keep.iter().map(|&i| s.normals[i]).collect() }
+            })
+            .collect()
+    }
+    pub fn samples(&self) -> Samples<'_> {
+        Samples::new(&self.points, &self.normals)
+    }
 }
 
 /// Fits every type in `types` to every segment.
@@ -109,6 +134,7 @@ pub fn coverage(
     sig: &[f64; 6],
     radius: f64,
     max_pairs: usize,
+    coarse: &[Coarse],
 ) -> Vec<(usize, crate::molds::Motion, f64)> {
     let mut near: Vec<(f64, usize)> = fits
         .iter()
@@ -122,9 +148,14 @@ pub fn coverage(
     near.truncate(max_pairs);
     let mut out = Vec::new();
     for (_, f) in near {
-        let s = samples(problem, f);
         let init = fits[f].fits[ti].as_ref().map(|x| &x.motion);
-        if let Some(r) = register(shape, &s, init) {
+        // A trial on the thinned samples first: hopeless pairs stop here.
+        let Some(trial) = register(shape, &coarse[f].samples(), init) else { continue };
+        if trial.max > 2.0 * tol.share * tol.divergence {
+            continue;
+        }
+        let s = samples(problem, f);
+        if let Some(r) = register(shape, &s, Some(&trial.motion)) {
             let b = badness(problem, f, &sites[f], shape, &r.motion, tol);
             if b <= 1.0 {
                 out.push((f, r.motion, b));

@@ -13,7 +13,7 @@ use crate::geom::sampling::normal_on_side;
 use crate::molds::project_world;
 
 use super::accept::{build_sites, SegmentSites, Tolerance};
-use super::candidates::{best_fit, coverage, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
+use super::candidates::{best_fit, Coarse, coverage, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
 use super::discrete::{self, Assignment, Instance};
 use super::Progress;
 
@@ -49,6 +49,7 @@ pub struct Prepared {
     pub sites: Vec<SegmentSites>,
     pub tol: Tolerance,
     pub fits: Vec<SegmentFits>,
+    pub coarse: Vec<Coarse>,
 }
 
 pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Prepared, Error> {
@@ -73,7 +74,7 @@ pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn P
     };
     let sites = build_sites(problem, &tol, &reference);
     rate_fits(problem, &mut fits, &sites, &tol);
-    Ok(Prepared { types, sites, tol, fits })
+    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem) })
 }
 
 /// Runs the depot search and returns the paneling (before the guarantee step).
@@ -99,7 +100,7 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 }
                 progress.report("register", 0.4 + 0.3 * (ti as f64 + k as f64 / n.max(1) as f64) / prep.types.len() as f64);
             }
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs);
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
             if !covers.is_empty() {
                 cands.push(Candidate { shape, type_index: ti, sig, covers });
             }
@@ -154,7 +155,7 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let ti = cands[c].type_index;
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
-        let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs);
+        let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
         if covers.len() >= 2 {
             cands.push(Candidate { shape, type_index: ti, sig, covers });
             added += 1;
