@@ -12,6 +12,9 @@ use super::frame::LocalFrame;
 use super::signature::best_on_curve;
 use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
 
+/// The solvers keep α in [MIN_DEG, 90° − MIN_DEG].
+const MIN_DEG: f64 = 1e-6;
+
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Cone {
     deg: f64,
@@ -66,14 +69,10 @@ impl Kind for Cone {
         self.deg > 0.0 && self.deg < 90.0
     }
     fn stepped(&self, d: &[f64]) -> Self {
-        let t = self.deg + d[0];
-        Cone::new(if t <= 0.0 {
-            0.5 * self.deg
-        } else if t >= 90.0 {
-            0.5 * (self.deg + 90.0)
-        } else {
-            t
-        })
+        Cone::new((self.deg + d[0]).clamp(MIN_DEG, 90.0 - MIN_DEG))
+    }
+    fn blocked(&self, d: &[f64]) -> Option<usize> {
+        ((self.deg <= MIN_DEG && d[0] < 0.0) || (self.deg >= 90.0 - MIN_DEG && d[0] > 0.0)).then_some(0)
     }
     #[inline]
     fn project(&self, q: DVec3) -> (DVec3, DVec3) {

@@ -6,7 +6,9 @@
 //! `pc` = the mold image of the samples' centroid, then translation δ, both in mold axes) the
 //! point-to-plane row `[−((q_m − pc) × n)ᵀ, −nᵀ]`; for the shape parameters `dist_param_grad`.
 //! Rotating about the centroid rather than the mold origin keeps the normal equations well
-//! conditioned when the panel sits far from the origin (a cone far from its apex, a torus).
+//! conditioned when the panel sits far from the origin (a cone far from its apex, a torus), and
+//! applying steps through the SE(3) exponential keeps slides along a curved mold on the mold
+//! (without it, an off-apex paraboloid crawls at a few per cent per iteration).
 
 use glam::{DMat3, DVec3};
 
@@ -41,7 +43,7 @@ pub(crate) fn eval_fit<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> No
         row[4] = -nn.y;
         row[5] = -nn.z;
         if K::NP > 0 {
-            let g = k.grad(p, nn);
+            let g = k.solver_grad(p, nn);
             row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
         }
         ne.add(&row, n, r, s.weight(i));
@@ -60,7 +62,10 @@ pub(crate) fn eval_cost<K: Kind, const M: usize>(k: &K, m: &Motion, s: &Samples)
     ne
 }
 
-/// Applies a motion increment `dx[0..6]` (ω, δ about the pivot of `centre`).
+/// Applies a motion increment `dx[0..6]` (ω, δ about the mold image of the world point
+/// `centre`) through the SE(3) exponential, so that a step which is, to first order, a rotation
+/// about some axis (a slide of the panel along a curved mold) is applied as exactly that
+/// rotation instead of leaving the mold along the tangent.
 #[inline]
 pub(crate) fn step_motion(m: &Motion, dx: &[f64], centre: DVec3) -> Motion {
     let pc = m.to_mold(centre);
@@ -86,6 +91,7 @@ pub(crate) fn lm_fit<K: Kind>(
             let k2 = k.stepped(&dx[6..6 + K::NP]);
             k2.valid().then(|| (k2, step_motion(m, dx, centre)))
         },
+        |(k, _), dx| k.blocked(&dx[6..6 + K::NP]).map(|j| 6 + j),
     );
     (k, m, ne)
 }
@@ -231,10 +237,15 @@ pub(crate) mod tests {
     fn noise_gives_rms_near_noise() {
         for kind in ANALYTIC {
             for seed in 0..4 {
-                let (shape, _, p) = case(kind, 77 + 1000 * kind as u64 + seed, 1e-3);
+                let (shape, truth, p) = case(kind, 77 + 1000 * kind as u64 + seed, 1e-3);
                 let fit = fit_local(kind, &p.samples()).unwrap();
+                // 1 mm noise over 64 samples, 6 + NP unknowns: rms ≈ 1 mm · sqrt(1 − (6 + NP)/64).
                 assert!(fit.rms > 0.6e-3 && fit.rms < 1.2e-3, "{kind:?} seed {seed}: rms {}", fit.rms);
-                if kind != MoldType::Plane && kind != MoldType::Cubic {
+                // At least as good as the true shape in its true pose, refined.
+                let at_truth = super::super::register(&shape, &p.samples(), Some(&truth)).unwrap();
+                assert!(fit.rms <= at_truth.rms * (1.0 + 1e-9), "{kind:?} seed {seed}: {} > truth {}", fit.rms, at_truth.rms);
+                // Parameters that the noise leaves determined (a cone's half-angle is not, over 2 m).
+                if matches!(kind, MoldType::Cylinder | MoldType::Paraboloid) {
                     let e = rel_err(kind, &fit.shape.params, &shape.params);
                     assert!(e < 0.2, "{kind:?} seed {seed}: params {:?} vs {:?}", fit.shape.params, shape.params);
                 }

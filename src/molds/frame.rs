@@ -29,7 +29,9 @@ pub struct LocalFrame {
     pub k2: f64,
     /// `[c30, c21, c12, c03]`.
     pub c: [f64; 4],
-    /// Half size L of the segment: `sqrt(1.5 · mean(x² + y²))` (1 for a 2 m × 2 m square).
+    /// Half size L of the segment: that of the uniform square with the same variances of x² and
+    /// y², `((45/8)(Var x² + Var y²))^¼`, so that ALGORITHM.md's RMS formula holds for the
+    /// quadratic terms whatever the sampling (1 for a uniform 2 m × 2 m square).
     pub half_size: f64,
     /// Weighted centroid of the samples.
     pub centroid: DVec3,
@@ -204,7 +206,8 @@ pub fn analyze_points(
     } else {
         (ka, kb, ea, eb)
     };
-    let (mut r2, mut xy2) = (0.0, 0.0);
+    // Moments of x² and y² (for the half size) and the fit residual.
+    let (mut r2, mut mx, mut my, mut mx2, mut my2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for (i, pt) in points.iter().enumerate() {
         let v = *pt - o;
         let (x, y, z) = (v.dot(d1), v.dot(d2), v.dot(n));
@@ -214,8 +217,12 @@ pub fn analyze_points(
             + cub[2] * x * y * y
             + cub[3] * y * y * y;
         r2 += w(i) * (z - h) * (z - h);
-        xy2 += w(i) * (x * x + y * y);
+        mx += w(i) * x * x;
+        my += w(i) * y * y;
+        mx2 += w(i) * x * x * x * x;
+        my2 += w(i) * y * y * y * y;
     }
+    let var2 = (mx2 / ws - (mx / ws).powi(2)) + (my2 / ws - (my / ws).powi(2));
     Some(LocalFrame {
         origin: o,
         d1,
@@ -224,7 +231,7 @@ pub fn analyze_points(
         k1,
         k2,
         c: cub,
-        half_size: (1.5 * xy2 / ws).sqrt(),
+        half_size: (45.0 / 8.0 * var2.max(0.0)).sqrt().sqrt(),
         centroid: c,
         fit_rms: (r2 / ws).sqrt(),
     })
@@ -376,7 +383,8 @@ mod tests {
         assert!(f.n.dot(m.normal_to_world(DVec3::Z)) > 0.99);
         assert!((f.k1 - k1).abs() < 1e-3 && (f.k2 - k2).abs() < 1e-3, "{f:?}");
         assert!(f.d1.dot(m.normal_to_world(DVec3::X)).abs() > 0.999);
-        assert!((f.half_size - 1.0).abs() < 0.05);
+        // An 8×8 grid with its edges on ±1: Var x² = 0.3236 − 0.4286² = 0.1399, L ≈ 1.120.
+        assert!((f.half_size - 1.120).abs() < 0.005, "{}", f.half_size);
         // Every symmetric variant describes the same surface.
         for s in Sym::ALL {
             let g = f.apply(s);

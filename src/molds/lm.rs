@@ -163,6 +163,7 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
     cfg: &Config,
     mut eval: impl FnMut(&S) -> Normal<M>,
     mut apply: impl FnMut(&S, &[f64; M]) -> Option<S>,
+    blocked: impl Fn(&S, &[f64; M]) -> Option<usize>,
 ) -> (S, Normal<M>) {
     let mut x = x0;
     let mut cur = eval(&x);
@@ -173,7 +174,18 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
         if !(cur.cost > 1e-300) {
             break;
         }
-        let dx = cur.step(n, lambda);
+        let mut dx = cur.step(n, lambda);
+        if let Some(mut j) = blocked(&x, &dx) {
+            let mut fz = cur;
+            while j < n && fz.a[j][j] != 0.0 {
+                fz.a[j][j] = 0.0;
+                dx = fz.step(n, lambda);
+                match blocked(&x, &dx) {
+                    Some(k) => j = k,
+                    None => break,
+                }
+            }
+        }
         let jdx = cur.quad(&dx, n);
         let pred_change = (jdx / cur.wsum.max(1e-300)).sqrt();
         let tol = cfg.tol_abs + cfg.tol_rel * cur.rms();
@@ -236,6 +248,20 @@ mod tests {
         }
     }
 
+    /// A bound: min (p − 2)² subject to p ≤ 1, with the active set.
+    #[test]
+    fn respects_an_active_bound() {
+        let eval = |p: &[f64; 1]| {
+            let mut ne = Normal::<1>::new();
+            ne.add(&[1.0], 1, p[0] - 2.0, 1.0);
+            ne.add(&[1.0], 1, 0.5 * (p[0] - 2.0), 1.0);
+            ne
+        };
+        let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3 };
+        let (p, _) = minimize([0.0], 1, &cfg, eval, |p, d| Some([(p[0] + d[0]).min(1.0)]), |p, d| (p[0] >= 1.0 && d[0] > 0.0).then_some(0));
+        assert_eq!(p[0], 1.0);
+    }
+
     /// Fits y = p0 exp(p1 t) exactly.
     #[test]
     fn minimizes_a_small_problem() {
@@ -251,7 +277,7 @@ mod tests {
             ne
         };
         let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3 };
-        let (p, ne) = minimize([1.0, 0.0], 2, &cfg, eval, |p, d| Some([p[0] + d[0], p[1] + d[1]]));
+        let (p, ne) = minimize([1.0, 0.0], 2, &cfg, eval, |p, d| Some([p[0] + d[0], p[1] + d[1]]), |_, _| None);
         assert!((p[0] - 2.0).abs() < 1e-9 && (p[1] + 0.7).abs() < 1e-9, "{p:?}");
         assert!(ne.rms() < 1e-9);
     }

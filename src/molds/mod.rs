@@ -247,8 +247,19 @@ pub(crate) trait Kind: Copy + std::fmt::Debug {
     fn params(&self) -> [f64; MAX_PARAMS];
     /// Within SPEC's ranges and finite.
     fn valid(&self) -> bool;
-    /// Parameters plus increments `d[..NP]`, pulled back inside the valid range where needed.
+    /// Parameters plus solver increments `d[..NP]` (the coordinates of [`Kind::solver_grad`]),
+    /// kept inside the valid range (clamped onto a bound where needed).
     fn stepped(&self, d: &[f64]) -> Self;
+    /// [`Kind::grad`] in the solver's coordinates (default: the SPEC parameters themselves).
+    #[inline]
+    fn solver_grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
+        self.grad(p, n)
+    }
+    /// A solver coordinate that sits on its bound and that the step `d` pushes further out; the
+    /// LM solves again with it frozen (an active set for the bound constraints).
+    fn blocked(&self, _d: &[f64]) -> Option<usize> {
+        None
+    }
     /// See [`Shape::project`].
     fn project(&self, q: DVec3) -> (DVec3, DVec3);
     /// See [`Shape::dist_param_grad`].

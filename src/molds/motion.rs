@@ -55,13 +55,14 @@ impl Motion {
         }
     }
 
-    /// The motion `self ∘ G` with the mold-space increment
-    /// `G(x) = exp(ω)(x − pc) + pc + δ` (rotation about the pivot `pc`), re-orthonormalised.
-    /// To first order, a world point's mold coordinates move by `−ω × (q_m − pc) − δ`.
+    /// The motion `self ∘ G`, G the SE(3) exponential of the mold-space twist (ω, δ) about the
+    /// pivot `pc`: `G(x) = exp(ω)(x − pc) + pc + V(ω) δ` ([`se3_v`]), re-orthonormalised. To
+    /// first order a world point's mold coordinates move by `−ω × (q_m − pc) − δ`; a twist that
+    /// is a rotation about an axis through another point is exactly that finite rotation.
     pub fn incremented(&self, omega: DVec3, delta: DVec3, pc: DVec3) -> Motion {
         let e = exp_so3(omega);
         let r = orthonormalized(self.rotation * e);
-        let t = self.translation + self.rotation * (pc + delta - e * pc);
+        let t = self.translation + self.rotation * (pc + se3_v(omega) * delta - e * pc);
         Motion { rotation: r, translation: t }
     }
 
@@ -89,6 +90,23 @@ pub fn exp_so3(w: DVec3) -> DMat3 {
         DVec3::new(w.y, -w.x, 0.0),
     );
     DMat3::IDENTITY + k * a + (k * k) * b
+}
+
+/// The `V(ω)` of the SE(3) exponential: `exp((ω, δ)) = (exp(ω), V(ω) δ)`.
+pub fn se3_v(w: DVec3) -> DMat3 {
+    let th2 = w.length_squared();
+    let (b, c) = if th2 < 1e-12 {
+        (0.5 - th2 / 24.0, 1.0 / 6.0 - th2 / 120.0)
+    } else {
+        let th = th2.sqrt();
+        ((1.0 - th.cos()) / th2, (th - th.sin()) / (th2 * th))
+    };
+    let k = DMat3::from_cols(
+        DVec3::new(0.0, w.z, -w.y),
+        DVec3::new(-w.z, 0.0, w.x),
+        DVec3::new(w.y, -w.x, 0.0),
+    );
+    DMat3::IDENTITY + k * b + (k * k) * c
 }
 
 /// Gram–Schmidt on the columns (x, y), z = x × y: the nearest proper rotation for a matrix that
@@ -120,6 +138,12 @@ mod tests {
         let pred = qm - om.cross(qm - pc) - de;
         assert!((m2.to_mold(q) - pred).length() < 1e-10);
         assert!((m2.rotation.determinant() - 1.0).abs() < 1e-14);
+        // A twist that rotates about an axis through `piv` is applied as exactly that rotation.
+        let piv = pc + DVec3::new(0.0, 0.0, -3.0);
+        let w = DVec3::new(0.3, -0.1, 0.0);
+        let m4 = Motion::identity().incremented(w, -w.cross(piv - pc), pc);
+        assert!((m4.to_world(piv) - piv).length() < 1e-12);
+        assert!(((m4.to_world(pc) - piv).length() - 3.0).abs() < 1e-12);
         let id = m.compose(&m.inverse());
         assert!(id.rotation.abs_diff_eq(DMat3::IDENTITY, 1e-14) && id.translation.length() < 1e-14);
         assert!((m.to_world(m.to_mold(q)) - q).length() < 1e-14);

@@ -72,7 +72,14 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
         for i in 0..np {
             sm[i][i] += lambda * c_diag[i];
         }
-        let ds = solve_sym(&sm, &rhs, np, 0.0);
+        let mut ds = solve_sym(&sm, &rhs, np, 0.0);
+        while let Some(j) = k.blocked(&ds[..np]) {
+            if sm[j][j] == 0.0 {
+                break;
+            }
+            sm[j][j] = 0.0;
+            ds = solve_sym(&sm, &rhs, np, 0.0);
+        }
         let k2 = k.stepped(&ds[..np]);
         let ms2: Vec<Motion> = ms
             .iter()

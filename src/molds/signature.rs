@@ -139,21 +139,34 @@ mod tests {
         patch(shape, c, 0.4, 2.0, n_side, &m, 0.0, &mut rng)
     }
 
-    /// |u − u'| predicts the registration RMS between two nearby shapes.
+    /// |u − u'| predicts the registration RMS between two nearby shapes: exactly so (up to the
+    /// sampling's moments) for homogeneous cylinders on a square aligned with the principal
+    /// frame; for a paraboloid it is an upper bound, since a registration may also slide the
+    /// mold to where its curvatures match better.
     #[test]
     fn distance_is_the_rms_gap() {
-        for (a, b) in [((0.10, 0.05), (0.12, 0.04)), ((0.2, -0.1), (0.17, -0.1)), ((0.05, 0.05), (0.05, 0.0))] {
-            let sa = Shape::new(MoldType::Paraboloid, &[a.0, a.1]);
-            let sb = Shape::new(MoldType::Paraboloid, &[b.0, b.1]);
-            let p = grid_patch(&sa, DVec3::ZERO, 41, 1);
+        for (ra, rb) in [(8.0, 10.0), (10.0, 9.0), (5.0, 5.5)] {
+            let (sa, sb) = (Shape::new(MoldType::Cylinder, &[ra]), Shape::new(MoldType::Cylinder, &[rb]));
+            let mut rng = Lcg::new(1);
+            let m = random_motion(&mut rng, 10.0);
+            let p = patch(&sa, DVec3::new(0.0, 0.0, ra), 0.0, 2.0, 41, &m, 0.0, &mut rng);
             let s = p.samples();
-            let fa = fit_local(MoldType::Paraboloid, &s).unwrap();
+            let fa = fit_local(MoldType::Cylinder, &s).unwrap();
+            let (ca, l) = local_coeffs(&fa, &s);
             let ua = signature(&fa, &s);
-            let ub = scale_coeffs(&[0.5 * b.0, 0.5 * b.1, 0.0, 0.0, 0.0, 0.0], 1.0);
-            let pred = signature_distance(&ua, &ub);
+            assert_eq!(ua, scale_coeffs(&ca, l));
+            let pred = signature_distance(&ua, &scale_coeffs(&[0.5 / rb, 0.0, 0.0, 0.0, 0.0, 0.0], l));
             let reg = register(&sb, &s, None).unwrap().rms;
-            assert!((pred - reg).abs() < 0.1 * reg, "{a:?} {b:?}: predicted {pred}, registered {reg}");
+            assert!((pred - reg).abs() < 0.1 * reg, "{ra} {rb}: predicted {pred}, registered {reg}");
+            assert!((reach_distance(&sb, &ca, l) - pred).abs() < 1e-9 * pred);
         }
+        let (sa, sb) = (Shape::new(MoldType::Paraboloid, &[0.1, 0.05]), Shape::new(MoldType::Paraboloid, &[0.12, 0.04]));
+        let p = grid_patch(&sa, DVec3::ZERO, 41, 1);
+        let s = p.samples();
+        let (ca, l) = local_coeffs(&fit_local(MoldType::Paraboloid, &s).unwrap(), &s);
+        let pred = reach_distance(&sb, &ca, l);
+        let reg = register(&sb, &s, None).unwrap().rms;
+        assert!(reg < pred && pred < 2.0 * reg, "predicted {pred}, registered {reg}");
     }
 
     #[test]
@@ -183,8 +196,10 @@ mod tests {
     /// A torus mold fitted at one latitude still reaches a segment at another latitude.
     #[test]
     fn reach_searches_torus_latitude_and_cone_apex_distance() {
-        let t = Shape::new(MoldType::Torus, &[8.0, 3.0]);
-        let at = |v: f64| DVec3::new(8.0 + 3.0 * v.cos(), 0.0, 3.0 * v.sin());
+        // The signature is a least-squares expansion over the segment, `reach` a pointwise one:
+        // they differ by O(κ³L⁴), small at architectural radii (here r = 8 m).
+        let t = Shape::new(MoldType::Torus, &[20.0, 8.0]);
+        let at = |v: f64| DVec3::new(20.0 + 8.0 * v.cos(), 0.0, 8.0 * v.sin());
         let p1 = grid_patch(&t, at(0.3), 8, 3);
         let p2 = grid_patch(&t, at(1.4), 8, 4);
         let f1 = fit_local(MoldType::Torus, &p1.samples()).unwrap();
@@ -193,7 +208,7 @@ mod tests {
         let (c2, l2) = local_coeffs(&f2, &p2.samples());
         assert!(signature_distance(&s1, &s2) > 3e-3);
         assert!(reach_distance(&f1.shape, &c2, l2) < 2e-4, "{}", reach_distance(&f1.shape, &c2, l2));
-        assert!(reach_distance(&Shape::new(MoldType::Torus, &[20.0, 1.0]), &c2, l2) > 3e-3);
+        assert!(reach_distance(&Shape::new(MoldType::Torus, &[20.0, 4.0]), &c2, l2) > 3e-3);
 
         let cone = Shape::new(MoldType::Cone, &[30.0]);
         let on = |s: f64| DVec3::new(s * 0.5, 0.0, s * 0.75f64.sqrt());

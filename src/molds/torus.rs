@@ -22,6 +22,8 @@ pub(crate) struct Torus {
 
 /// Smallest R/r the fit starts from when curvatures ask for R ≤ r.
 const MIN_RATIO: f64 = 1.001;
+/// The solvers keep R − r ≥ GAP · r (SPEC: R > r).
+const GAP: f64 = 1e-9;
 
 impl Torus {
     /// Anchor at latitude v: e1 along the meridian (increasing v), e2 along the parallel (+y),
@@ -62,9 +64,20 @@ impl Kind for Torus {
     fn valid(&self) -> bool {
         self.r > 0.0 && self.big > self.r && self.big.is_finite()
     }
+    /// Solver coordinates: the gap g = R − r and r, so that the bound R > r is g ≥ GAP · r.
     fn stepped(&self, d: &[f64]) -> Self {
         let r = (self.r + d[1]).max(0.1 * self.r);
-        Torus { big: (self.big + d[0]).max(r * (1.0 + 1e-9)), r }
+        let g = (self.big - self.r + d[0]).max(GAP * r);
+        Torus { big: r + g, r }
+    }
+    #[inline]
+    fn solver_grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
+        // ∂/∂g = ∂/∂R, ∂/∂r at fixed g = ∂/∂R + ∂/∂r.
+        let g = self.grad(p, n);
+        [g[0], g[0] + g[1], 0.0, 0.0, 0.0, 0.0]
+    }
+    fn blocked(&self, d: &[f64]) -> Option<usize> {
+        (self.big - self.r <= 2.0 * GAP * self.r && d[0] < 0.0).then_some(0)
     }
     #[inline]
     fn project(&self, q: DVec3) -> (DVec3, DVec3) {
