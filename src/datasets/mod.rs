@@ -234,8 +234,10 @@ pub(crate) mod testutil {
             s.faces.iter().all(|f| f.len() == 3),
             "surface must be triangles"
         );
+        // Fine enough that F's facets lie well within the divergence threshold of the smooth
+        // design surface (8 × 8 F-quads per panel), small enough for the page.
         assert!(
-            s.faces.len() <= 60_000,
+            s.faces.len() <= 150_000,
             "surface too large: {}",
             s.faces.len()
         );
