@@ -37,6 +37,9 @@ pub struct Paneling {
     pub panels: Vec<Panel>,
     /// Per layout edge, per sample: displacement of the curve point along F's normal (model units).
     pub offsets: Vec<Vec<f64>>,
+    /// Explicit curve points per layout edge and sample, replacing `problem.edges` + `offsets`
+    /// (used by rationalisations whose curve network is not on F, e.g. planar-quad meshes).
+    pub curve_points: Option<Vec<Vec<DVec3>>>,
 }
 
 impl Paneling {
@@ -47,6 +50,7 @@ impl Paneling {
             molds: (0..n).map(|_| Mold::custom()).collect(),
             panels: (0..n).map(|f| Panel { segment: f, mold: f, motion: Motion::identity() }).collect(),
             offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(),
+            curve_points: None,
         }
     }
 
@@ -74,6 +78,9 @@ impl Paneling {
 
     /// Curve point `k` of edge `e`, displaced with the curve network.
     pub fn curve_point(&self, problem: &Problem, e: usize, k: usize) -> DVec3 {
+        if let Some(c) = &self.curve_points {
+            return c[e][k];
+        }
         let site = &problem.edges[e];
         site.curve_points[k] + site.normals[k] * self.offsets[e][k]
     }

@@ -43,7 +43,7 @@ pub fn local(problem: &Problem, prep: &Prepared) -> Paneling {
             }
         }
     }
-    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect() };
+    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(), curve_points: None };
     p.compact();
     p
 }
@@ -125,7 +125,7 @@ pub fn kmeans(problem: &Problem, prep: &Prepared, k: usize, on: KMeansOn) -> Pan
             })
         })
         .collect();
-    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect() };
+    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(), curve_points: None };
     p.compact();
     p
 }

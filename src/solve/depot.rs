@@ -186,7 +186,7 @@ pub fn to_paneling(problem: &Problem, prep: &Prepared, cands: &[Candidate], a: &
             }
         }
     }
-    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect() };
+    let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(), curve_points: None };
     p.compact();
     p
 }
