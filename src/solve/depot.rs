@@ -93,6 +93,16 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         }
         let kept = dedup_candidates(&prep.fits, ti, settings.merge_radius * delta);
         let n = kept.len();
+        let mut covered = vec![false; prep.fits.len()];
+        let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+            for (f, _, _) in &covers {
+                covered[*f] = true;
+            }
+            if !covers.is_empty() {
+                cands.push(Candidate { shape, type_index: ti, sig, covers });
+            }
+        };
         for (k, (_, shape, sig)) in kept.into_iter().enumerate() {
             if k % 8 == 0 {
                 if progress.cancelled() {
@@ -100,9 +110,14 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 }
                 progress.report("register", 0.4 + 0.3 * (ti as f64 + k as f64 / n.max(1) as f64) / prep.types.len() as f64);
             }
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
-            if !covers.is_empty() {
-                cands.push(Candidate { shape, type_index: ti, sig, covers });
+            add(shape, sig, &mut cands, &mut covered);
+        }
+        // A segment whose own fit is acceptable but that no kept candidate covers (it was
+        // merged into a neighbour in signature space that does not fit it) gets its own.
+        for f in 0..prep.fits.len() {
+            if !covered[f] && prep.fits[f].bad[ti] <= 1.0 {
+                let fit = prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
+                add(fit.shape.clone(), prep.fits[f].sigs[ti], &mut cands, &mut covered);
             }
         }
     }
@@ -141,11 +156,26 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
             groups[o.candidate].push((s, o.motion));
         }
     }
-    let mut added = 0;
-    for (c, group) in groups.iter().enumerate() {
-        if group.len() < 2 || cands[c].shape.kind == MoldType::Plane {
-            continue;
+    // Refit each group over itself, and each pair of nearby groups of one type over their union
+    // (a merge: two molds replaced by one if the union still fits).
+    let open: Vec<usize> = (0..cands.len()).filter(|&c| groups[c].len() >= 1 && cands[c].shape.kind != MoldType::Plane).collect();
+    let mut trials: Vec<Vec<usize>> = open.iter().filter(|&&c| groups[c].len() >= 2).map(|&c| vec![c]).collect();
+    for (i, &a) in open.iter().enumerate() {
+        let mut partners: Vec<(f64, usize)> = open[i + 1..]
+            .iter()
+            .filter(|&&b| cands[b].type_index == cands[a].type_index)
+            .map(|&b| (crate::molds::signature_distance(&cands[a].sig, &cands[b].sig), b))
+            .filter(|(d, _)| *d <= settings.pair_radius * delta)
+            .collect();
+        partners.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for (_, b) in partners.into_iter().take(3) {
+            trials.push(vec![a, b]);
         }
+    }
+    let mut added = 0;
+    for trial in trials {
+        let c = trial[0];
+        let group: Vec<(usize, Motion)> = trial.iter().flat_map(|&t| groups[t].iter().copied()).collect();
         let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
         let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
         let Some((shape, new_motions, _, _)) = refit_shared(&cands[c].shape, &segs, &motions) else { continue };
@@ -155,7 +185,16 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let ti = cands[c].type_index;
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
-        let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        // The group itself, with the refit's motions, where the wider search missed a member.
+        for (k, (s, _)) in group.iter().enumerate() {
+            if !covers.iter().any(|(f, _, _)| f == s) {
+                let b = super::accept::badness(problem, *s, &prep.sites[*s], &shape, &new_motions[k], &prep.tol);
+                if b <= 1.0 {
+                    covers.push((*s, new_motions[k], b));
+                }
+            }
+        }
         if covers.len() >= 2 {
             cands.push(Candidate { shape, type_index: ti, sig, covers });
             added += 1;
