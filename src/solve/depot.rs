@@ -30,11 +30,13 @@ pub struct DepotSettings {
     pub max_pairs: usize,
     /// Refit rounds after the first cover.
     pub refit_rounds: usize,
+    /// Threshold shares of the discrete rounds (the first, `share`, is strict).
+    pub schedule: &'static [f64],
 }
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 3.0, merge_radius: 0.3, max_pairs: 400, refit_rounds: 2 }
+        DepotSettings { share: 0.49, pair_radius: 3.0, merge_radius: 0.3, max_pairs: 400, refit_rounds: 2, schedule: &[0.49, 0.8] }
     }
 }
 
@@ -50,6 +52,8 @@ pub struct Prepared {
     pub tol: Tolerance,
     pub fits: Vec<SegmentFits>,
     pub coarse: Vec<Coarse>,
+    /// Per edge and sample, the common reference normal.
+    pub reference: Vec<Vec<DVec3>>,
 }
 
 pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Prepared, Error> {
@@ -72,13 +76,71 @@ pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn P
         }
         sum.normalize_or_zero()
     };
-    let sites = build_sites(problem, &tol, &reference);
+    let reference: Vec<Vec<DVec3>> = problem
+        .layout
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(e, edge)| (0..problem.edges[e].curve_points.len()).map(|k| if edge.is_seam() { reference(e, k) } else { DVec3::Z }).collect())
+        .collect();
+    let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
     rate_fits(problem, &mut fits, &sites, &tol);
-    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem) })
+    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference })
 }
 
-/// Runs the depot search and returns the paneling (before the guarantee step).
-pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Paneling, Error> {
+impl Prepared {
+    /// The same fits judged with another threshold share (a relaxed discrete step).
+    pub fn with_share(&self, problem: &Problem, share: f64) -> Prepared {
+        let tol = Tolerance { share, ..self.tol };
+        let mut fits = self.fits.clone();
+        let reference: Vec<Vec<DVec3>> = self.reference.clone();
+        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        rate_fits(problem, &mut fits, &sites, &tol);
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference }
+    }
+}
+
+/// Runs the depot search for each prepared threshold share (registrations are made once, with
+/// the loosest share, and re-judged for the others) and returns one paneling per share
+/// (before the continuous and guarantee steps).
+pub fn search(problem: &Problem, preps: &[&Prepared], settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Paneling>, Error> {
+    let loosest = preps.iter().copied().max_by(|a, b| a.tol.share.total_cmp(&b.tol.share)).expect("at least one share");
+    let all = candidates(problem, loosest, settings, progress)?;
+    let mut out = Vec::with_capacity(preps.len());
+    for prep in preps {
+        let mut cands: Vec<Candidate> = all
+            .iter()
+            .filter_map(|c| {
+                let covers: Vec<_> = c
+                    .covers
+                    .iter()
+                    .filter_map(|(f, m, _)| {
+                        let b = super::accept::badness(problem, *f, &prep.sites[*f], &c.shape, m, &prep.tol);
+                        (b <= 1.0).then_some((*f, *m, b))
+                    })
+                    .collect();
+                (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
+            })
+            .collect();
+        let mut assignment = cover(problem, prep, &cands);
+        for round in 0..settings.refit_rounds {
+            if progress.cancelled() {
+                return Err(Error::Cancelled);
+            }
+            progress.report("refit", 0.6 + 0.1 * round as f64 / settings.refit_rounds as f64);
+            let added = refit_round(problem, prep, settings, &mut cands, &assignment);
+            if added == 0 {
+                break;
+            }
+            assignment = cover(problem, prep, &cands);
+        }
+        out.push(to_paneling(problem, prep, &cands, &assignment));
+    }
+    Ok(out)
+}
+
+/// Candidate molds with the segments they cover at `prep`'s share.
+fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
     let mut cands: Vec<Candidate> = Vec::new();
     for (ti, &t) in prep.types.iter().enumerate() {
@@ -121,19 +183,7 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
             }
         }
     }
-    let mut assignment = cover(problem, prep, &cands);
-    for round in 0..settings.refit_rounds {
-        if progress.cancelled() {
-            return Err(Error::Cancelled);
-        }
-        progress.report("refit", 0.7 + 0.2 * round as f64 / settings.refit_rounds as f64);
-        let added = refit_round(problem, prep, settings, &mut cands, &assignment);
-        if added == 0 {
-            break;
-        }
-        assignment = cover(problem, prep, &cands);
-    }
-    Ok(to_paneling(problem, prep, &cands, &assignment))
+    Ok(cands)
 }
 
 fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment {

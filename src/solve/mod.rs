@@ -4,6 +4,7 @@
 pub mod accept;
 pub mod baseline;
 pub mod candidates;
+pub mod continuous;
 pub mod depot;
 pub mod discrete;
 pub mod upgrade;
@@ -108,12 +109,33 @@ pub fn solve_problem(
                 }
                 Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
                 _ => {
-                    let mut p = depot::search(problem, &prep, &settings, progress)?;
+                    // Schedule: the strict depot (valid by construction), then depots found
+                    // with relaxed shares of the thresholds, pulled back under the thresholds
+                    // by the continuous step; the guarantee makes each valid, the cheapest wins.
+                    let cont = continuous::ContinuousSettings::default();
+                    let relaxed: Vec<depot::Prepared> = settings.schedule.iter().filter(|s| **s != settings.share).map(|s| prep.with_share(problem, *s)).collect();
+                    let preps: Vec<&depot::Prepared> = std::iter::once(&prep).chain(relaxed.iter()).collect();
+                    let panelings = depot::search(problem, &preps, &settings, progress)?;
                     lap("depot", &mut seconds);
-                    progress.report("guarantee", 0.9);
-                    upgrade::guarantee(problem, Some(&prep), &mut p);
-                    lap("guarantee", &mut seconds);
-                    p
+                    let mut best: Option<(f64, Paneling)> = None;
+                    for (round, mut p) in panelings.into_iter().enumerate() {
+                        // Keep the continuous step's result only where it does not add violations.
+                        let before = evaluate(problem, &p).violations;
+                        let mut q = p.clone();
+                        continuous::optimise(problem, &mut q, &cont, progress);
+                        if evaluate(problem, &q).violations <= before {
+                            p = q;
+                        }
+                        lap("continuous", &mut seconds);
+                        progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
+                        upgrade::guarantee(problem, Some(&prep), &mut p);
+                        lap("guarantee", &mut seconds);
+                        let c = p.cost(problem);
+                        if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
+                            best = Some((c, p));
+                        }
+                    }
+                    best.expect("the schedule has at least one round").1
                 }
             }
         }

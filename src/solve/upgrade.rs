@@ -55,14 +55,22 @@ pub fn guarantee(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling) {
             return;
         }
     }
-    // Last resort: everything still in violation becomes custom.
-    let ev = evaluate(problem, p);
-    for i in 0..p.panels.len() {
-        if ev.bad_panels[i] && p.panel_kind(i) != MoldType::Custom {
-            p.molds.push(Mold::custom());
-            p.panels[i].mold = p.molds.len() - 1;
-            p.panels[i].motion = crate::molds::Motion::identity();
+    // Last resort: everything still in violation becomes custom, until nothing changes (custom
+    // panels meet each other exactly, so this ends valid wherever F itself is smooth).
+    loop {
+        let ev = evaluate(problem, p);
+        let mut changed = false;
+        for i in 0..p.panels.len() {
+            if ev.bad_panels[i] && p.panel_kind(i) != MoldType::Custom {
+                p.molds.push(Mold::custom());
+                p.panels[i].mold = p.molds.len() - 1;
+                p.panels[i].motion = crate::molds::Motion::identity();
+                changed = true;
+            }
+        }
+        p.compact();
+        if !changed {
+            break;
         }
     }
-    p.compact();
 }
