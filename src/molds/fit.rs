@@ -133,7 +133,7 @@ pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> 
         best = Some((k, m, Normal::new()));
     }
     let (k, m, _) = best?;
-    let (k, m, ne) = lm_fit(k, m, s, c, l, 60);
+    let (k, m, ne) = lm_fit(k, m, s, c, l, 40);
     let fit = Fit { shape: k.to_shape(), motion: m, rms: ne.rms(), max: ne.max };
     (fit.rms.is_finite() && k.valid()).then_some(fit)
 }
@@ -172,9 +172,13 @@ pub(crate) mod tests {
                 (Shape::new(kind, &[big, r]), DVec3::new(big + r * v.cos(), 0.0, r * v.sin()))
             }
             MoldType::Cubic => {
-                let mut p = [0.0; 6];
-                p[0] = rng.sign() * rng.range(0.02, 0.3);
-                p[1] = rng.sign() * rng.range(0.02, 0.3);
+                // Away from umbilics: with a ≈ b a turned frame (cubic terms turned with it) plus
+                // a small slide fits almost exactly, and the parameters are not determined.
+                let mut p = [0.0f64; 6];
+                while (p[0] - p[1]).abs() < 0.02 {
+                    p[0] = rng.sign() * rng.range(0.02, 0.3);
+                    p[1] = rng.sign() * rng.range(0.02, 0.3);
+                }
                 for v in &mut p[2..] {
                     *v = rng.range(-0.03, 0.03);
                 }
@@ -298,7 +302,9 @@ pub(crate) mod tests {
             let ps = patch_with(sphere_projection(12.0), DVec3::new(1.0, 2.0, 12.0), 0.0, 2.0, 8, &Motion::identity(), 0.0, &mut rng);
             let a = fit_local(kind, &ps.samples()).unwrap();
             let b = fit_local(kind, &ps.moved(&g).samples()).unwrap();
-            assert!((a.rms - b.rms).abs() <= 1e-6 * a.rms + 1e-12, "{kind:?} sphere: {} vs {}", a.rms, b.rms);
+            // Same to a nanometre (these fits end in flat valleys where the Gauss–Newton model
+            // promises no more gain; where they stop differs by far less than that).
+            assert!((a.rms - b.rms).abs() <= 1e-6 * a.rms + 1e-9, "{kind:?} sphere: {} vs {}", a.rms, b.rms);
         }
     }
 
@@ -309,5 +315,53 @@ pub(crate) mod tests {
         let line: Vec<DVec3> = (0..10).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
         let nrm = vec![DVec3::Z; 10];
         assert!(fit_local(MoldType::Plane, &Samples::new(&line, &nrm)).is_none());
+    }
+}
+
+#[cfg(test)]
+mod stress {
+    use super::super::{register, synth::Lcg};
+    use super::tests::{case, rel_err};
+    use super::*;
+    use glam::DMat3;
+
+    /// Many seeds per type (run with `--ignored`): exact recovery by fit_local, cold and
+    /// perturbed-warm registration. Prints the failures, asserts none.
+    #[test]
+    #[ignore]
+    fn stress_many_seeds() {
+        let n: u64 = std::env::var("STRESS_N").ok().and_then(|v| v.parse().ok()).unwrap_or(200);
+        let mut bad = 0;
+        for kind in [MoldType::Plane, MoldType::Cylinder, MoldType::Cone, MoldType::Paraboloid, MoldType::Torus, MoldType::Cubic] {
+            let (mut f_bad, mut c_bad, mut w_bad) = (0, 0, 0);
+            for seed in 0..n {
+                let (shape, truth, p) = case(kind, 900_000 + 1000 * kind as u64 + seed, 0.0);
+                let s = p.samples();
+                let fit = fit_local(kind, &s);
+                let ok = fit.as_ref().is_some_and(|f| f.rms < 1e-9 && (shape.params.is_empty() || rel_err(kind, &f.shape.params, &shape.params) <= 1e-6));
+                if !ok {
+                    f_bad += 1;
+                    eprintln!("{kind:?} seed {seed}: fit {:?} vs {:?}", fit.map(|f| (f.shape.params, f.rms)), shape.params);
+                }
+                let cold = register(&shape, &s, None).map_or(f64::INFINITY, |f| f.rms);
+                if !(cold < 1e-9) {
+                    c_bad += 1;
+                    eprintln!("{kind:?} seed {seed}: cold register rms {cold}");
+                }
+                let mut rng = Lcg::new(seed);
+                let (ax, dir) = (rng.unit_vector(), rng.unit_vector());
+                let c = s.points.iter().copied().sum::<DVec3>() / s.points.len() as f64;
+                let rot = DMat3::from_axis_angle(ax, 10f64.to_radians());
+                let pert = Motion::new(rot * truth.rotation, rot * (truth.translation - c) + c + dir * 0.1);
+                let warm = register(&shape, &s, Some(&pert)).map_or(f64::INFINITY, |f| f.rms);
+                if !(warm < 1e-9) {
+                    w_bad += 1;
+                    eprintln!("{kind:?} seed {seed}: warm register rms {warm}");
+                }
+            }
+            eprintln!("{kind:?}: {n} seeds, fit failures {f_bad}, cold register failures {c_bad}, warm register failures {w_bad}");
+            bad += f_bad + c_bad + w_bad;
+        }
+        assert_eq!(bad, 0);
     }
 }

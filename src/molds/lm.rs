@@ -1,7 +1,8 @@
 //! A small dense Levenberg–Marquardt solver on the stack: normal equations of fixed capacity
 //! `M` (6 for registration, 12 for shape + motion), Jacobi-scaled Cholesky with pivot clamping
 //! (gauge directions such as a cylinder's axial slide get a zero step instead of a blow-up),
-//! Marquardt damping `λ·diag(JᵀJ)` with Nielsen's update, and a stop on small predicted change.
+//! Marquardt damping `λ·diag(JᵀJ)` with Nielsen's update, an active set for parameter bounds,
+//! and a stop when the Gauss–Newton model promises no further RMS gain worth having.
 
 /// Weighted normal equations `A = Σ w JᵢᵀJᵢ` (upper triangle), `g = Σ w Jᵢ rᵢ`, plus the cost
 /// `Σ w r²`, the weight sum and `max |r|`.
@@ -148,7 +149,8 @@ pub(crate) fn solve_sym<const M: usize>(a: &[[f64; M]; M], b: &[f64; M], n: usiz
 pub(crate) struct Config {
     /// Most evaluations (each is one pass over the samples).
     pub max_eval: usize,
-    /// Stop once a step changes the residuals by at most `tol_abs + tol_rel · rms` (RMS, metres).
+    /// Stop once the undamped Gauss–Newton step could lower the RMS by at most
+    /// `tol_abs + tol_rel · rms` (metres).
     pub tol_abs: f64,
     pub tol_rel: f64,
     /// Initial damping.
@@ -170,56 +172,60 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
     let mut lambda = cfg.lambda0;
     let mut nu = 2.0;
     let mut evals = 1;
-    while evals < cfg.max_eval {
-        if !(cur.cost > 1e-300) {
-            break;
-        }
+    // The damped step, with the variables that `blocked` reports frozen one by one.
+    let solve = |cur: &Normal<M>, x: &S, lambda: f64| {
         let mut dx = cur.step(n, lambda);
-        if let Some(mut j) = blocked(&x, &dx) {
-            let mut fz = cur;
+        if let Some(mut j) = blocked(x, &dx) {
+            let mut fz = *cur;
             while j < n && fz.a[j][j] != 0.0 {
                 fz.a[j][j] = 0.0;
                 dx = fz.step(n, lambda);
-                match blocked(&x, &dx) {
+                match blocked(x, &dx) {
                     Some(k) => j = k,
                     None => break,
                 }
             }
         }
-        let jdx = cur.quad(&dx, n);
-        let pred_change = (jdx / cur.wsum.max(1e-300)).sqrt();
-        let tol = cfg.tol_abs + cfg.tol_rel * cur.rms();
+        dx
+    };
+    // Reduction of the cost that the linear model promises for a step.
+    let gain = |cur: &Normal<M>, dx: &[f64; M]| {
         let mut gdx = 0.0;
         for i in 0..n {
             gdx += cur.g[i] * dx[i];
         }
-        let pred_gain = -(2.0 * gdx + jdx);
-        let next = apply(&x, &dx).map(|xn| {
-            evals += 1;
-            (xn, eval(&xn))
-        });
+        -(2.0 * gdx + cur.quad(dx, n))
+    };
+    while evals < cfg.max_eval {
+        if !(cur.cost > 1e-300) {
+            break;
+        }
+        // Converged when even the undamped Gauss–Newton step cannot lower the RMS by `tol`.
+        let tol = cfg.tol_abs + cfg.tol_rel * cur.rms();
+        let best = (cur.cost - gain(&cur, &solve(&cur, &x, 0.0)).max(0.0)).max(0.0);
+        let w = cur.wsum.max(1e-300);
+        if (cur.cost / w).sqrt() - (best / w).sqrt() <= tol {
+            break;
+        }
+        let dx = solve(&cur, &x, lambda);
+        let pred_gain = gain(&cur, &dx);
+        let next = apply(&x, &dx).map(|xn| (xn, eval(&xn)));
+        evals += 1;
         match next {
             Some((xn, new)) if new.cost < cur.cost && new.cost.is_finite() => {
                 let rho = if pred_gain > 0.0 { (cur.cost - new.cost) / pred_gain } else { 1.0 };
                 lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
                 lambda = lambda.max(1e-15);
                 nu = 2.0;
-                let gain = cur.cost - new.cost;
                 x = xn;
                 cur = new;
-                if pred_change <= tol || gain <= 1e-15 * cur.cost {
-                    break;
-                }
             }
             _ => {
-                if pred_change <= tol || lambda > 1e12 {
+                if lambda > 1e12 {
                     break;
                 }
                 lambda *= nu;
                 nu *= 2.0;
-                if next.is_none() {
-                    evals += 1;
-                }
             }
         }
     }

@@ -14,7 +14,7 @@ use super::lm::{minimize, Config, Normal};
 use super::{Fit, Kind, Motion, Samples, Shape};
 
 /// Most cost passes one registration spends from a start.
-const MAX_EVAL: usize = 20;
+const MAX_EVAL: usize = 40;
 
 /// Normal equations over the 6 motion unknowns.
 pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<6> {
@@ -29,7 +29,7 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
 
 /// LM over the motion only.
 pub(crate) fn lm_motion<K: Kind>(k: &K, m: Motion, s: &Samples, centre: DVec3, l: f64, max_eval: usize) -> (Motion, Normal<6>) {
-    let cfg = Config { max_eval, tol_abs: 1e-10 * l, tol_rel: 1e-7, lambda0: 1e-5 };
+    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-7, lambda0: 1e-5 };
     minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| Some(step_motion(m, dx, centre)), |_, _| None)
 }
 
