@@ -94,7 +94,8 @@ impl Kind for Cubic {
                 }
                 t *= 0.5;
             }
-            if !accepted || t * (sx.abs() + sy.abs()) <= 1e-15 * (1.0 + x.abs() + y.abs()) {
+            // Quadratic convergence: after a step below 1e-9 the foot is exact to rounding.
+            if !accepted || t * (sx.abs() + sy.abs()) <= 1e-9 * (1.0 + x.abs() + y.abs()) {
                 break;
             }
         }

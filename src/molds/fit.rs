@@ -81,7 +81,7 @@ pub(crate) fn lm_fit<K: Kind>(
     l: f64,
     max_eval: usize,
 ) -> (K, Motion, Normal<NFIT>) {
-    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-9, lambda0: 1e-4 };
+    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4 };
     let ((k, m), ne) = minimize(
         (k, m),
         6 + K::NP,
@@ -214,7 +214,7 @@ pub(crate) mod tests {
         let mut rng = Lcg::new(seed);
         let (shape, c) = random_case(kind, &mut rng);
         let m = random_motion(&mut rng, 20.0);
-        let spin = rng.range(0.0, 6.28);
+        let spin = rng.range(0.0, std::f64::consts::TAU);
         let p = patch(&shape, c, spin, 2.0, 8, &m, noise, &mut rng);
         (shape, m, p)
     }

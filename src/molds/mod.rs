@@ -17,6 +17,10 @@
 //! type is one new file, one enum variant and one line in that macro. All solvers are generic
 //! over `Kind` and monomorphised, so the per-sample loops have no dispatch and no allocation.
 
+// Small dense linear algebra reads best with index loops, and `!(x > 0.0)` is how these
+// solvers say "not positive, or NaN".
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 

@@ -81,7 +81,8 @@ impl Kind for Paraboloid {
                     bhi - (1.0f64).max(bhi.abs())
                 };
             }
-            let done = (next - mu).abs() <= 1e-15 * (1.0 + mu.abs());
+            // Quadratic convergence: after a step below 1e-10 the root is exact to rounding.
+            let done = (next - mu).abs() <= 1e-10 * (1.0 + mu.abs());
             mu = next;
             if done {
                 break;

@@ -29,7 +29,7 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
 
 /// LM over the motion only.
 pub(crate) fn lm_motion<K: Kind>(k: &K, m: Motion, s: &Samples, centre: DVec3, l: f64, max_eval: usize) -> (Motion, Normal<6>) {
-    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-7, lambda0: 1e-5 };
+    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5 };
     minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| Some(step_motion(m, dx, centre)), |_, _| None)
 }
 

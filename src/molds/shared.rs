@@ -16,6 +16,7 @@ const MAX_EVAL: usize = 40;
 /// `motions` (one per segment). Returns the shape, the motions, and per segment the weighted RMS
 /// and the maximum distance of its samples to its placed panel. None for `Custom`, an invalid
 /// shape, no segments, or `segs.len() != motions.len()`.
+#[allow(clippy::type_complexity)]
 pub fn refit_shared(
     shape: &Shape,
     segs: &[Samples],
