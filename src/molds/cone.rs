@@ -10,7 +10,7 @@ use glam::{DMat3, DVec3};
 
 use super::frame::LocalFrame;
 use super::signature::best_on_curve;
-use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
+use super::{side, Kind, MoldType, Motion, ParamGrad, Samples, MAX_PARAMS};
 
 /// The solvers keep α in [MIN_DEG, 90° − MIN_DEG].
 const MIN_DEG: f64 = 1e-6;
@@ -127,6 +127,32 @@ impl Kind for Cone {
                 out.push(g.apply(super::frame::Sym { swap: false, sx: -1.0, sy: -1.0 }).place(p0, m));
             }
         }
+    }
+    /// The apex stays off the panel: every sample's foot is on the nappe away from the apex, and
+    /// seen from the axis the samples span less than ±80° around their mean direction (a panel
+    /// around the apex would be a kinked "hat", which a flat cone otherwise offers for domes).
+    fn admissible(&self, m: &Motion, s: &Samples) -> bool {
+        let rt = m.rotation.transpose();
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for &q in s.points {
+            let v = rt * (q - m.translation);
+            let rho = (v.x * v.x + v.y * v.y).sqrt();
+            if !(rho * self.sin + v.z * self.cos > 0.0) || rho == 0.0 {
+                return false;
+            }
+            sx += v.x / rho;
+            sy += v.y / rho;
+        }
+        let len = (sx * sx + sy * sy).sqrt();
+        if !(len > 0.0) {
+            return false;
+        }
+        let (ux, uy) = (sx / len, sy / len);
+        let cmin = 80f64.to_radians().cos();
+        s.points.iter().all(|&q| {
+            let v = rt * (q - m.translation);
+            (v.x * ux + v.y * uy) > cmin * (v.x * v.x + v.y * v.y).sqrt()
+        })
     }
     fn reach(&self, target: &[f64; 6], l: f64) -> [f64; 6] {
         // One-parameter family over log κ.

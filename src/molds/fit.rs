@@ -89,7 +89,8 @@ pub(crate) fn lm_fit<K: Kind>(
         |(k, m)| eval_fit(k, m, s, m.to_mold(centre)),
         |(k, m), dx| {
             let k2 = k.stepped(&dx[6..6 + K::NP]);
-            k2.valid().then(|| (k2, step_motion(m, dx, centre)))
+            let m2 = step_motion(m, dx, centre);
+            (k2.valid() && k2.admissible(&m2, s)).then_some((k2, m2))
         },
         |(k, _), dx| k.blocked(&dx[6..6 + K::NP]).map(|j| 6 + j),
     );
@@ -115,7 +116,7 @@ pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> 
     K::fit_candidates(f, &mut cands);
     let mut scored: Vec<(f64, K, Motion)> = cands
         .into_iter()
-        .filter(|(k, _)| k.valid())
+        .filter(|(k, m)| k.valid() && k.admissible(m, s))
         .map(|(k, m)| (eval_cost::<K, 1>(&k, &m, s).cost, k, m))
         .filter(|(c, ..)| c.is_finite())
         .collect();
@@ -285,6 +286,13 @@ pub(crate) mod tests {
         // it cannot match a sphere as the paraboloid does, but beats the cylinder.
         assert!(pa < to && to < cy, "torus {to}");
         assert!(co <= cy * (1.0 + 1e-6) && cy < pl, "cone {co} cylinder {cy} plane {pl}");
+        // A flat cone would fit a dome better as a "hat" around its apex; the apex stays off.
+        let cone = fit_local(MoldType::Cone, &p.samples()).unwrap();
+        let k = super::super::cone::Cone::from_params(&cone.shape.params);
+        assert!(k.admissible(&cone.motion, &p.samples()));
+        let apex = cone.motion.to_world(DVec3::ZERO);
+        let nearest = p.points.iter().map(|q| (*q - apex).length()).fold(f64::INFINITY, f64::min);
+        assert!(nearest > 0.5, "apex {nearest} m from the panel");
     }
 
     #[test]
@@ -303,8 +311,12 @@ pub(crate) mod tests {
             let a = fit_local(kind, &ps.samples()).unwrap();
             let b = fit_local(kind, &ps.moved(&g).samples()).unwrap();
             // Same to a nanometre (these fits end in flat valleys where the Gauss–Newton model
-            // promises no more gain; where they stop differs by far less than that).
-            assert!((a.rms - b.rms).abs() <= 1e-6 * a.rms + 1e-9, "{kind:?} sphere: {} vs {}", a.rms, b.rms);
+            // promises no more gain; where they stop differs by far less than that). The cone is
+            // the exception: on a dome its best fit puts the apex on the panel, which
+            // `Cone::admissible` forbids, so the fit ends on that constraint's boundary, which
+            // the LM (rejecting and halving steps) approaches only to about 0.5 %.
+            let tol = if kind == MoldType::Cone { 5e-3 * a.rms } else { 1e-6 * a.rms + 1e-9 };
+            assert!((a.rms - b.rms).abs() <= tol, "{kind:?} sphere: {} vs {}", a.rms, b.rms);
         }
     }
 

@@ -207,9 +207,18 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
         if (cur.cost / w).sqrt() - (best / w).sqrt() <= tol {
             break;
         }
-        let dx = solve(&cur, &x, lambda);
+        let mut dx = solve(&cur, &x, lambda);
+        // A step into an invalid region is halved (a few times) towards its boundary.
+        let mut xn = apply(&x, &dx);
+        for _ in 0..6 {
+            if xn.is_some() {
+                break;
+            }
+            dx.iter_mut().for_each(|v| *v *= 0.5);
+            xn = apply(&x, &dx);
+        }
         let pred_gain = gain(&cur, &dx);
-        let next = apply(&x, &dx).map(|xn| (xn, eval(&xn)));
+        let next = xn.map(|xn| (xn, eval(&xn)));
         evals += 1;
         match next {
             Some((xn, new)) if new.cost < cur.cost && new.cost.is_finite() => {

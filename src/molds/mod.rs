@@ -264,6 +264,11 @@ pub(crate) trait Kind: Copy + std::fmt::Debug {
     fn blocked(&self, _d: &[f64]) -> Option<usize> {
         None
     }
+    /// Whether the panel placed by `m` over the samples is a smooth piece of the base surface
+    /// (the solvers reject steps that leave this; the cone's apex must stay off the panel).
+    fn admissible(&self, _m: &Motion, _s: &Samples) -> bool {
+        true
+    }
     /// See [`Shape::project`].
     fn project(&self, q: DVec3) -> (DVec3, DVec3);
     /// See [`Shape::dist_param_grad`].

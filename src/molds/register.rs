@@ -30,7 +30,10 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
 /// LM over the motion only.
 pub(crate) fn lm_motion<K: Kind>(k: &K, m: Motion, s: &Samples, centre: DVec3, l: f64, max_eval: usize) -> (Motion, Normal<6>) {
     let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5 };
-    minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| Some(step_motion(m, dx, centre)), |_, _| None)
+    minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| {
+        let m2 = step_motion(m, dx, centre);
+        k.admissible(&m2, s).then_some(m2)
+    }, |_, _| None)
 }
 
 /// Weighted centroid and half size `sqrt(1.5 · mean |q − c|²)` of the samples.
@@ -101,7 +104,7 @@ fn cold<K: Kind>(k: &K, s: &Samples, f: &LocalFrame) -> Option<(Motion, Normal<6
     let mut starts = Vec::with_capacity(8);
     k.placements(f, &mut starts);
     let (mut best, mut second) = ((f64::INFINITY, None), (f64::INFINITY, None));
-    for m in starts {
+    for m in starts.into_iter().filter(|m| k.admissible(m, s)) {
         let c = eval_cost::<K, 1>(k, &m, s).cost;
         if c < best.0 {
             second = best;

@@ -92,7 +92,7 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
             })
             .collect();
         evals += 1;
-        if !k2.valid() {
+        if !k2.valid() || ms2.iter().zip(segs).any(|(m, s)| !k2.admissible(m, s)) {
             lambda *= 4.0;
             continue;
         }
