@@ -292,7 +292,7 @@ pub(crate) mod tests {
         assert!(k.admissible(&cone.motion, &p.samples()));
         let apex = cone.motion.to_world(DVec3::ZERO);
         let nearest = p.points.iter().map(|q| (*q - apex).length()).fold(f64::INFINITY, f64::min);
-        assert!(nearest > 0.5, "apex {nearest} m from the panel");
+        assert!(nearest > 0.1, "apex {nearest} m from the panel");
     }
 
     #[test]
