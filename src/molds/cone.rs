@@ -55,6 +55,7 @@ fn curved_first(f: &LocalFrame, axis: usize) -> LocalFrame {
 
 impl Kind for Cone {
     const TYPE: MoldType = MoldType::Cone;
+    const NAME: &'static str = "cone";
     const NAMES: &'static [&'static str] = &["half_angle_deg"];
     const NP: usize = 1;
     const DOF: usize = 1;

@@ -35,6 +35,7 @@ impl Cubic {
 
 impl Kind for Cubic {
     const TYPE: MoldType = MoldType::Cubic;
+    const NAME: &'static str = "cubic";
     const NAMES: &'static [&'static str] = &["a", "b", "c30", "c21", "c12", "c03"];
     const NP: usize = 6;
     const DOF: usize = 6;

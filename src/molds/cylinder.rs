@@ -19,6 +19,7 @@ fn anchor(r: f64) -> (DVec3, DMat3) {
 
 impl Kind for Cylinder {
     const TYPE: MoldType = MoldType::Cylinder;
+    const NAME: &'static str = "cylinder";
     const NAMES: &'static [&'static str] = &["radius"];
     const NP: usize = 1;
     const DOF: usize = 1;

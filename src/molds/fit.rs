@@ -110,7 +110,12 @@ pub fn fit_local(kind: MoldType, s: &Samples) -> Option<Fit> {
     with_kind!(kind, K => fit_in_frame::<K>(s, &f), custom => None)
 }
 
-/// [`fit_local`] with the frame already computed.
+/// [`fit_local`] with the segment's frame computed once by the caller ([`super::analyze`]), for
+/// fitting every type to one segment.
+pub fn fit_local_in_frame(kind: MoldType, s: &Samples, frame: &LocalFrame) -> Option<Fit> {
+    with_kind!(kind, K => fit_in_frame::<K>(s, frame), custom => None)
+}
+
 pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> {
     let mut cands = Vec::with_capacity(12);
     K::fit_candidates(f, &mut cands);

@@ -6,15 +6,17 @@
 //! world by a rigid [`Motion`]. This module provides, for every analytic type:
 //! - closest-point projection and the derivative of the signed distance w.r.t. the shape
 //!   parameters ([`Shape::project`], [`Shape::dist_param_grad`]);
-//! - the local fit (shape + motion, [`fit_local`]), the registration of a fixed shape
-//!   ([`register`], [`register_in_frame`]) and the shared refit of one shape over several
-//!   segments ([`refit_shared`]);
+//! - the segment's local frame ([`analyze`]: PCA, cubic height fit, principal curvatures);
+//! - the local fit (shape + motion, [`fit_local`], [`fit_local_in_frame`]), the registration of
+//!   a fixed shape ([`register`], [`register_in_frame`]) and the shared refit of one shape over
+//!   several segments ([`refit_shared`]), all Levenberg–Marquardt with analytic Jacobians;
 //! - the 6-D shape signature of ALGORITHM.md and its distance ([`signature`],
 //!   [`signature_distance`], [`quick_reject`], [`reach_distance`]).
 //!
 //! Each type lives in its own file (`plane.rs`, `cylinder.rs`, ...) implementing the crate-private
-//! [`Kind`] trait; the one `match` over [`MoldType`] is the `with_kind!` macro below, so adding a
-//! type is one new file, one enum variant and one line in that macro. All solvers are generic
+//! `Kind` trait (name, parameters, projection, gradient, validity, initial guesses); the one
+//! `match` over [`MoldType`] is the `with_kind!` macro below, so adding a type is one new file,
+//! one enum variant (and its place in [`MoldType::ALL`]) and one arm of that macro. All solvers are generic
 //! over `Kind` and monomorphised, so the per-sample loops have no dispatch and no allocation.
 
 // Small dense linear algebra reads best with index loops, and `!(x > 0.0)` is how these
@@ -78,7 +80,7 @@ mod paraboloid;
 mod plane;
 mod torus;
 
-pub use fit::fit_local;
+pub use fit::{fit_local, fit_local_in_frame};
 pub use frame::{analyze, analyze_points, LocalFrame, Sym};
 pub use motion::Motion;
 pub use register::{register, register_in_frame};
@@ -124,15 +126,7 @@ impl MoldType {
 
     /// SPEC name: `"plane"`, `"cylinder"`, `"cone"`, `"paraboloid"`, `"torus"`, `"cubic"`, `"custom"`.
     pub fn name(self) -> &'static str {
-        match self {
-            MoldType::Plane => "plane",
-            MoldType::Cylinder => "cylinder",
-            MoldType::Cone => "cone",
-            MoldType::Paraboloid => "paraboloid",
-            MoldType::Torus => "torus",
-            MoldType::Cubic => "cubic",
-            MoldType::Custom => "custom",
-        }
+        with_kind!(self, K => K::NAME, custom => "custom")
     }
 
     /// Inverse of [`MoldType::name`].
@@ -240,6 +234,8 @@ pub fn project_world(shape: &Shape, motion: &Motion, q: DVec3) -> (DVec3, DVec3)
 /// Implemented by one small `Copy` struct per file; every solver is generic over it.
 pub(crate) trait Kind: Copy + std::fmt::Debug {
     const TYPE: MoldType;
+    /// SPEC name (also the serde name of `TYPE`).
+    const NAME: &'static str;
     const NAMES: &'static [&'static str];
     /// Number of parameters (`NAMES.len()`).
     const NP: usize;

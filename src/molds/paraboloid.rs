@@ -20,6 +20,7 @@ pub(crate) struct Paraboloid {
 
 impl Kind for Paraboloid {
     const TYPE: MoldType = MoldType::Paraboloid;
+    const NAME: &'static str = "paraboloid";
     const NAMES: &'static [&'static str] = &["a", "b"];
     const NP: usize = 2;
     const DOF: usize = 2;

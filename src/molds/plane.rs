@@ -11,6 +11,7 @@ pub(crate) struct Plane;
 
 impl Kind for Plane {
     const TYPE: MoldType = MoldType::Plane;
+    const NAME: &'static str = "plane";
     const NAMES: &'static [&'static str] = &[];
     const NP: usize = 0;
     const DOF: usize = 0;

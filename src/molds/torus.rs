@@ -51,6 +51,7 @@ impl Torus {
 
 impl Kind for Torus {
     const TYPE: MoldType = MoldType::Torus;
+    const NAME: &'static str = "torus";
     const NAMES: &'static [&'static str] = &["major", "minor"];
     const NP: usize = 2;
     const DOF: usize = 3;
