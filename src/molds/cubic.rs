@@ -35,6 +35,7 @@ impl Cubic {
 
 impl Kind for Cubic {
     const TYPE: MoldType = MoldType::Cubic;
+    const NAME: &'static str = "cubic";
     const NAMES: &'static [&'static str] = &["a", "b", "c30", "c21", "c12", "c03"];
     const NP: usize = 6;
     const DOF: usize = 6;
@@ -94,7 +95,8 @@ impl Kind for Cubic {
                 }
                 t *= 0.5;
             }
-            if !accepted || t * (sx.abs() + sy.abs()) <= 1e-15 * (1.0 + x.abs() + y.abs()) {
+            // Quadratic convergence: after a step below 1e-9 the foot is exact to rounding.
+            if !accepted || t * (sx.abs() + sy.abs()) <= 1e-9 * (1.0 + x.abs() + y.abs()) {
                 break;
             }
         }
