@@ -25,6 +25,8 @@ pub struct SegmentSamples {
     pub interior: usize,
     pub fan: Fan,
     pub fan_resolution: usize,
+    /// F's normal at the fan centre (orients panel normals to the front side).
+    pub centre_normal: DVec3,
 }
 
 /// A solved-for seam sample site.
@@ -171,7 +173,8 @@ impl Problem {
                         normals.push(normal_on_side(&surface, c, fan.centre));
                     }
                 }
-                SegmentSamples { points, normals, interior, fan, fan_resolution: m }
+                let centre_normal = surface.closest(fan.centre).normal;
+                SegmentSamples { points, normals, interior, fan, fan_resolution: m, centre_normal }
             })
             .collect();
         Ok(Problem {

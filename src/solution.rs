@@ -69,8 +69,10 @@ impl Paneling {
                 (h.point, normal_on_side(&problem.surface, h.point, centre))
             }
             _ => {
+                // Oriented by F's normal at the segment's centre: a panel turns by far less
+                // than 90° over its segment, so the sign is never ambiguous.
                 let (p, n) = project_world(&self.molds[panel.mold].shape, &panel.motion, q);
-                let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
+                let front = problem.segments[panel.segment].centre_normal;
                 (p, if n.dot(front) < 0.0 { -n } else { n })
             }
         }

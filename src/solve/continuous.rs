@@ -28,7 +28,7 @@ pub struct ContinuousSettings {
 
 impl Default for ContinuousSettings {
     fn default() -> Self {
-        ContinuousSettings { iterations: 6, rounds: 3, closeness: 0.05 }
+        ContinuousSettings { iterations: 5, rounds: 2, closeness: 0.05 }
     }
 }
 
@@ -197,7 +197,7 @@ fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[boo
         }
         let seg = &problem.segments[panel.segment];
         let shape = &p.molds[panel.mold].shape;
-        for &q in seg.points[..seg.interior].iter().step_by(2) {
+        for &q in seg.points[..seg.interior].iter().step_by(3) {
             let (pp, n) = project_world(shape, &panel.motion, q);
             rows.push(Row { a: i as u32, ja: jac(i, pp, n, -1.0 / dev), b: NONE, jb: [0.0; 6], r: (q - pp).dot(n) / dev, w: closeness });
         }

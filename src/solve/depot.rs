@@ -36,7 +36,7 @@ pub struct DepotSettings {
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 3.0, merge_radius: 0.3, max_pairs: 400, refit_rounds: 2, schedule: &[0.49, 0.8] }
+        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8] }
     }
 }
 
@@ -235,7 +235,8 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let ti = cands[c].type_index;
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
-        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        // A refit serves its group and its neighbourhood: a short registration list suffices.
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse);
         // The group itself, with the refit's motions, where the wider search missed a member.
         for (k, (s, _)) in group.iter().enumerate() {
             if !covers.iter().any(|(f, _, _)| f == s) {
