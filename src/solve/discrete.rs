@@ -47,19 +47,63 @@ impl Instance<'_> {
     }
 }
 
-/// Greedy facility location followed by local search.
+/// Instances up to this many (segments × candidates) also get the open and swap moves.
+const SEARCH_LIMIT: usize = 60_000;
+
+/// Number of restarts of the greedy, each forced to open one of the best first choices.
+const RESTARTS: usize = 8;
+
+/// Greedy facility location followed by local search, restarted from the best few first
+/// choices (greedy's classic failure is a good-looking first mold that blocks a better pair).
 pub fn solve(inst: &Instance) -> Assignment {
+    let mut best = greedy(inst, None);
+    local_search(inst, &mut best);
+    let mut best_cost = inst.cost(&best);
+    let nc = inst.mold_cost.len();
+    let cost0 = inst.fallback.to_vec();
+    let open0 = vec![false; nc];
+    let mut first: Vec<(f64, usize)> = (0..nc).map(|c| (gain(inst, c, &cost0, &open0), c)).filter(|g| g.0 > 0.0).collect();
+    first.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    for &(_, c) in first.iter().take(RESTARTS) {
+        let mut a = greedy(inst, Some(c));
+        local_search(inst, &mut a);
+        let cost = inst.cost(&a);
+        if cost < best_cost - 1e-9 {
+            best = a;
+            best_cost = cost;
+        }
+    }
+    best
+}
+
+/// Net saving of opening candidate `c` given the segments' current costs.
+fn gain(inst: &Instance, c: usize, cost: &[f64], open: &[bool]) -> f64 {
+    let saving: f64 = inst.covers[c].iter().map(|(s, _)| (cost[*s] - inst.panel_cost[c]).max(0.0)).sum();
+    saving - if open[c] { 0.0 } else { inst.mold_cost[c] }
+}
+
+/// The greedy rule: open the candidate with the largest net saving until none saves;
+/// `first`, when given, is opened before anything else.
+fn greedy(inst: &Instance, first: Option<usize>) -> Assignment {
     let ns = inst.fallback.len();
     let nc = inst.mold_cost.len();
     let mut cost: Vec<f64> = inst.fallback.to_vec();
     let mut choice: Vec<Option<Offer>> = vec![None; ns];
     let mut open = vec![false; nc];
-    // Greedy with lazy gains: a candidate's gain only falls as segments get cheaper.
-    let gain = |c: usize, cost: &[f64], open: &[bool]| -> f64 {
-        let saving: f64 = inst.covers[c].iter().map(|(s, _)| (cost[*s] - inst.panel_cost[c]).max(0.0)).sum();
-        saving - if open[c] { 0.0 } else { inst.mold_cost[c] }
+    let take = |c: usize, cost: &mut [f64], open: &mut [bool], choice: &mut [Option<Offer>]| {
+        open[c] = true;
+        for (s, m) in &inst.covers[c] {
+            if inst.panel_cost[c] < cost[*s] - 1e-12 {
+                cost[*s] = inst.panel_cost[c];
+                choice[*s] = Some(Offer { candidate: c, motion: *m });
+            }
+        }
     };
-    let mut heap: Vec<(f64, usize)> = (0..nc).map(|c| (gain(c, &cost, &open), c)).collect();
+    if let Some(c) = first {
+        take(c, &mut cost, &mut open, &mut choice);
+    }
+    // Greedy with lazy gains: a candidate's gain only falls as segments get cheaper.
+    let mut heap: Vec<(f64, usize)> = (0..nc).map(|c| (gain(inst, c, &cost, &open), c)).collect();
     loop {
         // pick the best up-to-date gain (lazy: re-evaluate the top until it is fresh)
         heap.retain(|(g, _)| *g > 1e-12);
@@ -68,7 +112,7 @@ pub fn solve(inst: &Instance) -> Assignment {
         }
         heap.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
         let (g_old, c) = *heap.last().expect("non-empty");
-        let g = gain(c, &cost, &open);
+        let g = gain(inst, c, &cost, &open);
         let next = heap.len().checked_sub(2).map(|i| heap[i].0).unwrap_or(f64::NEG_INFINITY);
         if g + 1e-12 < g_old && g < next {
             let last = heap.len() - 1;
@@ -79,17 +123,9 @@ pub fn solve(inst: &Instance) -> Assignment {
         if g <= 1e-12 {
             continue;
         }
-        open[c] = true;
-        for (s, m) in &inst.covers[c] {
-            if inst.panel_cost[c] < cost[*s] - 1e-12 {
-                cost[*s] = inst.panel_cost[c];
-                choice[*s] = Some(Offer { candidate: c, motion: *m });
-            }
-        }
+        take(c, &mut cost, &mut open, &mut choice);
     }
-    let mut a = Assignment { choice };
-    local_search(inst, &mut a);
-    a
+    Assignment { choice }
 }
 
 /// For each segment, its cheapest option among open candidates (excluding `skip`).
@@ -113,7 +149,7 @@ pub fn local_search(inst: &Instance, a: &mut Assignment) {
             by_seg[*s].push((c, k));
         }
     }
-    for _round in 0..10 {
+    for _round in 0..100 {
         let mut improved = false;
         let mut open = vec![false; nc];
         let mut members: Vec<Vec<usize>> = vec![Vec::new(); nc];
@@ -152,8 +188,101 @@ pub fn local_search(inst: &Instance, a: &mut Assignment) {
                 improved = true;
             }
         }
+        // The moves below cost O(candidates × segments) per round: for small instances only.
+        if ns * nc > SEARCH_LIMIT {
+            if !improved {
+                break;
+            }
+            continue;
+        }
+        // Open a closed candidate (its segments move where it is cheaper), then close what
+        // that leaves nearly empty: kept when the total falls.
+        let before = inst.cost(a);
+        let mut open = vec![false; nc];
+        for o in a.choice.iter().flatten() {
+            open[o.candidate] = true;
+        }
+        for c in 0..nc {
+            if open[c] {
+                continue;
+            }
+            let mut trial = a.clone();
+            for (s, m) in &inst.covers[c] {
+                let cur = trial.choice[*s].map(|o| inst.panel_cost[o.candidate]).unwrap_or(inst.fallback[*s]);
+                if inst.panel_cost[c] < cur - 1e-12 {
+                    trial.choice[*s] = Some(Offer { candidate: c, motion: *m });
+                }
+            }
+            let mut topen = open.clone();
+            topen[c] = true;
+            close_pass(inst, &by_seg, &mut trial, &mut topen);
+            if inst.cost(&trial) < before - 1e-9 {
+                *a = trial;
+                improved = true;
+                break;
+            }
+        }
+        if !improved {
+            // Swap: close an open mold and open a candidate that covers one of its panels.
+            'swap: for m in (0..nc).filter(|&m| open[m]) {
+                let members: Vec<usize> = a.choice.iter().enumerate().filter(|(_, o)| o.map(|o| o.candidate) == Some(m)).map(|(s, _)| s).collect();
+                let mut tried = vec![false; nc];
+                for &s in &members {
+                    for &(c, _) in &by_seg[s] {
+                        if open[c] || tried[c] {
+                            continue;
+                        }
+                        tried[c] = true;
+                        let mut trial = a.clone();
+                        let mut topen = open.clone();
+                        topen[m] = false;
+                        topen[c] = true;
+                        for t in 0..ns {
+                            let (_, o) = best_open(inst, &by_seg, &topen, t, usize::MAX);
+                            let cur_c = trial.choice[t].map(|o| o.candidate);
+                            if cur_c == Some(m) || o.is_some_and(|o| inst.panel_cost[o.candidate] < cur_c.map(|x| inst.panel_cost[x]).unwrap_or(inst.fallback[t])) {
+                                trial.choice[t] = o;
+                            }
+                        }
+                        close_pass(inst, &by_seg, &mut trial, &mut topen);
+                        if inst.cost(&trial) < before - 1e-9 {
+                            *a = trial;
+                            improved = true;
+                            break 'swap;
+                        }
+                    }
+                }
+            }
+        }
         if !improved {
             break;
+        }
+    }
+}
+
+/// Closes each open candidate whose panels are cheaper elsewhere (smallest first).
+fn close_pass(inst: &Instance, by_seg: &[Vec<(usize, usize)>], a: &mut Assignment, open: &mut [bool]) {
+    let nc = inst.mold_cost.len();
+    let mut count = vec![0usize; nc];
+    for o in a.choice.iter().flatten() {
+        count[o.candidate] += 1;
+    }
+    let mut order: Vec<usize> = (0..nc).filter(|&c| open[c]).collect();
+    order.sort_by_key(|&c| (count[c], c));
+    for c in order {
+        let ms: Vec<usize> = a.choice.iter().enumerate().filter(|(_, o)| o.map(|o| o.candidate) == Some(c)).map(|(s, _)| s).collect();
+        let mut delta = -inst.mold_cost[c];
+        let mut moves = Vec::with_capacity(ms.len());
+        for &s in &ms {
+            let (alt, o) = best_open(inst, by_seg, open, s, c);
+            delta += alt - inst.panel_cost[c];
+            moves.push((s, o));
+        }
+        if delta < -1e-12 || ms.is_empty() {
+            open[c] = false;
+            for (s, o) in moves {
+                a.choice[s] = o;
+            }
         }
     }
 }
