@@ -9,3 +9,8 @@ pub mod geom;
 pub mod io;
 
 pub use io::error::{Error, ErrorKind, InputError, Result};
+
+#[cfg(all(target_arch = "wasm32", feature = "viewer"))]
+pub mod render;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

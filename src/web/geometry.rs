@@ -1,0 +1,225 @@
+//! Render geometry for the page, computed in the worker from a solution: flat `f32`/`u32`
+//! arrays that cross to the page as transferable typed arrays (never JSON).
+//!
+//! Positions are relative to the model centre (so `f32` keeps millimetre precision on
+//! buildings far from the origin); the centre itself goes as `f64`. Per-vertex scalar fields
+//! for the heat maps are interpolated (inverse-distance weights) from the seam samples of the
+//! vertex's own panel — divergence and kink from the report's seam points and the panel
+//! normals, importance from the per-sample kink limits — except deviation, which is measured
+//! at every vertex against the reference surface.
+
+use glam::DVec3;
+use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::TriMesh;
+use wasm_bindgen::JsValue;
+
+use super::worker::{PanelMesh, Solution};
+use crate::io::project::Project;
+
+/// Everything the renderer draws, flat.
+#[derive(Default)]
+pub struct RenderGeometry {
+    pub centre: [f64; 3],
+    pub radius: f64,
+    /// xyz per vertex, relative to `centre`.
+    pub positions: Vec<f32>,
+    pub normals: Vec<f32>,
+    /// Three per triangle, into `positions`.
+    pub indices: Vec<u32>,
+    /// The panel id of each triangle.
+    pub tri_panel: Vec<u32>,
+    /// Seam polylines as line segments: two xyz points per segment.
+    pub seam_lines: Vec<f32>,
+    /// 1 where the segment belongs to a sharp seam.
+    pub seam_sharp: Vec<u8>,
+    /// Per-vertex fields: divergence (mm), kink (deg), deviation (mm), importance (0..1, empty
+    /// when the project has no importance).
+    pub fields: Vec<(&'static str, Vec<f32>)>,
+    pub surface_positions: Vec<f32>,
+    pub surface_normals: Vec<f32>,
+    pub surface_indices: Vec<u32>,
+}
+
+/// Millimetres per model unit.
+pub fn mm_per_unit(units: &str) -> f64 {
+    match units {
+        "mm" => 1.0,
+        "cm" => 10.0,
+        _ => 1000.0,
+    }
+}
+
+fn vertex_normals(pos: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut n = vec![DVec3::ZERO; pos.len()];
+    for t in tris {
+        let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+        let f = (b - a).cross(c - a);
+        for &i in t {
+            n[i as usize] += f;
+        }
+    }
+    n.iter().map(|v| v.normalize_or_zero()).collect()
+}
+
+fn nearest(pos: &[DVec3], p: DVec3) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (i, q) in pos.iter().enumerate() {
+        let d = q.distance_squared(p);
+        if d < best.0 {
+            best = (d, i);
+        }
+    }
+    best.1
+}
+
+fn push3(v: &mut Vec<f32>, p: DVec3) {
+    v.extend_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
+}
+
+/// A seam sample for interpolation: where it is and its values.
+struct Sample {
+    at: DVec3,
+    divergence: f64,
+    kink: Option<f64>,
+    importance: f64,
+}
+
+fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) -> f32 {
+    let (mut w, mut s) = (0.0, 0.0);
+    for q in samples {
+        if let Some(v) = value(q) {
+            let d2 = q.at.distance_squared(p).max(1e-12);
+            let wi = 1.0 / (d2 * d2);
+            w += wi;
+            s += wi * v;
+        }
+    }
+    if w > 0.0 { (s / w) as f32 } else { 0.0 }
+}
+
+/// Builds the render geometry of `sol` (panels over `project`'s surface).
+pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderGeometry {
+    let report = &sol.report;
+    let mm = mm_per_unit(&project.units);
+    let surf = project.surface_vertices();
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
+    }
+    let c = (lo + hi) * 0.5;
+    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+
+    let normals: Vec<Vec<DVec3>> = panels.iter().map(|m| vertex_normals(&m.positions, &m.triangles)).collect();
+    let importance = project.importance.as_ref().map(|i| (i.kink_min_deg, i.kink_max_deg));
+    let mut samples: Vec<Vec<Sample>> = (0..panels.len()).map(|_| Vec::new()).collect();
+    let mut any_importance = false;
+    for s in &report.seams {
+        let [pi, pj] = s.panels;
+        for k in 0..s.curve_points.len() {
+            let a = DVec3::from_array(s.points_i[k]);
+            let b = DVec3::from_array(s.points_j[k]);
+            let kink = if s.sharp || pi >= panels.len() || pj >= panels.len() {
+                None
+            } else {
+                let na = normals[pi][nearest(&panels[pi].positions, a)];
+                let nb = normals[pj][nearest(&panels[pj].positions, b)];
+                Some(na.dot(nb).abs().min(1.0).acos().to_degrees())
+            };
+            let imp = match (importance, s.kink_limit_deg.as_ref().and_then(|l| l.get(k))) {
+                (Some((lo, hi)), Some(lim)) if hi > lo => {
+                    any_importance = true;
+                    ((hi - lim) / (hi - lo)).clamp(0.0, 1.0)
+                }
+                _ => 0.0,
+            };
+            let at = DVec3::from_array(s.curve_points[k]);
+            for p in [pi, pj] {
+                if p < samples.len() {
+                    samples[p].push(Sample { at, divergence: a.distance(b) * mm, kink, importance: imp });
+                }
+            }
+        }
+    }
+    let tri = TriMesh::new(
+        surf.iter().map(|v| Vector::new(v.x, v.y, v.z)).collect(),
+        project.surface.triangles.clone(),
+    )
+    .ok();
+    let (mut div, mut kink, mut dev, mut imp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (pid, m) in panels.iter().enumerate() {
+        let base = (g.positions.len() / 3) as u32;
+        let own: Vec<&Sample> = samples[pid].iter().collect();
+        for (v, n) in m.positions.iter().zip(&normals[pid]) {
+            push3(&mut g.positions, *v - c);
+            push3(&mut g.normals, *n);
+            div.push(idw(&own, *v, |s| Some(s.divergence)));
+            kink.push(idw(&own, *v, |s| s.kink));
+            imp.push(idw(&own, *v, |s| Some(s.importance)));
+            let d = tri.as_ref().map_or(0.0, |t| t.distance_to_local_point(Vector::new(v.x, v.y, v.z), false).abs());
+            dev.push((d * mm) as f32);
+        }
+        for t in &m.triangles {
+            g.indices.extend(t.iter().map(|i| base + i));
+            g.tri_panel.push(pid as u32);
+        }
+    }
+    g.fields = vec![("divergence", div), ("kink", kink), ("deviation", dev), ("importance", if any_importance { imp } else { vec![] })];
+    for s in &report.seams {
+        for w in s.curve_points.windows(2) {
+            push3(&mut g.seam_lines, DVec3::from_array(w[0]) - c);
+            push3(&mut g.seam_lines, DVec3::from_array(w[1]) - c);
+            g.seam_sharp.push(s.sharp as u8);
+        }
+    }
+    let (sp, sn) = surface_arrays(project, c);
+    g.surface_positions = sp;
+    g.surface_normals = sn;
+    g.surface_indices = project.surface.triangles.iter().flatten().copied().collect();
+    g
+}
+
+/// The reference surface relative to `c`: positions and smooth normals.
+pub fn surface_arrays(project: &Project, c: DVec3) -> (Vec<f32>, Vec<f32>) {
+    let surf = project.surface_vertices();
+    let n = vertex_normals(&surf, &project.surface.triangles);
+    let (mut p, mut q) = (Vec::with_capacity(surf.len() * 3), Vec::with_capacity(surf.len() * 3));
+    for (v, nv) in surf.iter().zip(&n) {
+        push3(&mut p, *v - c);
+        push3(&mut q, *nv);
+    }
+    (p, q)
+}
+
+fn set(o: &Object, k: &str, v: &JsValue) {
+    Reflect::set(o, &JsValue::from_str(k), v).expect("set on a plain object");
+}
+
+impl RenderGeometry {
+    /// A plain JS object of typed arrays (their buffers are the transfer list).
+    pub fn to_js(&self) -> Object {
+        let o = Object::new();
+        set(&o, "centre", &Float64Array::from(&self.centre[..]));
+        set(&o, "radius", &JsValue::from_f64(self.radius));
+        set(&o, "positions", &Float32Array::from(&self.positions[..]));
+        set(&o, "normals", &Float32Array::from(&self.normals[..]));
+        set(&o, "indices", &Uint32Array::from(&self.indices[..]));
+        set(&o, "triPanel", &Uint32Array::from(&self.tri_panel[..]));
+        set(&o, "seamLines", &Float32Array::from(&self.seam_lines[..]));
+        set(&o, "seamSharp", &Uint8Array::from(&self.seam_sharp[..]));
+        let f = Object::new();
+        for (name, v) in &self.fields {
+            set(&f, name, &Float32Array::from(&v[..]));
+        }
+        set(&o, "fields", &f);
+        set(&o, "surfacePositions", &Float32Array::from(&self.surface_positions[..]));
+        set(&o, "surfaceNormals", &Float32Array::from(&self.surface_normals[..]));
+        set(&o, "surfaceIndices", &Uint32Array::from(&self.surface_indices[..]));
+        o
+    }
+}

@@ -1,0 +1,223 @@
+//! The worker's wasm API: one [`Session`] per worker holds the loaded project and the last
+//! solution. `www/worker.js` drives it from the message protocol; every error comes back as a
+//! JS `Error` whose message names the file and the reason.
+
+use js_sys::{Function, Object, Reflect};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+use super::geometry;
+use crate::cost::CostSpec;
+use crate::io::project::Project;
+
+// TEMPORARY: the stand-in solver until main's solve/datasets land (see temp_solver.rs).
+#[path = "temp_solver.rs"]
+mod api;
+pub use api::{PanelMesh, Solution};
+
+/// What the page may override when it asks for a solve (all optional).
+#[derive(Debug, Default, Deserialize)]
+pub struct SolveOptions {
+    pub kink_deg: Option<f64>,
+    pub divergence_mm: Option<f64>,
+    pub deviation_mm: Option<f64>,
+    pub costs: Option<CostSpec>,
+    pub types: Option<Vec<String>>,
+    pub seam_samples: Option<usize>,
+    pub sharp_auto_deg: Option<f64>,
+    pub seed: Option<u64>,
+}
+
+/// A summary of the loaded input, for the page.
+#[derive(Serialize)]
+struct InputSummary<'a> {
+    name: &'a str,
+    source: &'a str,
+    message: String,
+    surface_file: &'a str,
+    layout_file: &'a str,
+    surface_vertices: usize,
+    surface_triangles: usize,
+    layout_vertices: usize,
+    layout_faces: usize,
+    sharp_edges: usize,
+    units: &'a str,
+    thresholds: crate::io::project::Thresholds,
+    costs: &'a CostSpec,
+    types: &'a [String],
+    has_importance: bool,
+}
+
+/// One loaded input and its last solution.
+#[wasm_bindgen]
+pub struct Session {
+    project: Option<Project>,
+    name: String,
+    source: String,
+    message: String,
+    files: (String, String),
+    pending: Vec<(String, Vec<u8>)>,
+    solved: Option<(Project, Solution)>,
+}
+
+fn err(msg: impl std::fmt::Display) -> JsError {
+    JsError::new(&msg.to_string())
+}
+
+struct JsProgress<'a> {
+    f: &'a Function,
+    last: (String, f64),
+}
+
+impl api::Progress for JsProgress<'_> {
+    fn report(&mut self, stage: &str, fraction: f64) {
+        // Post at most every 1% per stage: the page only draws a bar.
+        if stage != self.last.0 || fraction - self.last.1 >= 0.01 || fraction >= 1.0 {
+            self.last = (stage.to_string(), fraction);
+            let _ = self.f.call2(&JsValue::NULL, &JsValue::from_str(stage), &JsValue::from_f64(fraction));
+        }
+    }
+}
+
+#[wasm_bindgen]
+impl Session {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Session {
+        Session { project: None, name: String::new(), source: String::new(), message: String::new(),
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None }
+    }
+
+    /// Loads a built-in example; returns the input summary as JSON.
+    pub fn load_example(&mut self, name: &str) -> Result<String, JsError> {
+        let p = api::project(name).ok_or_else(|| err(format!("unknown example {name:?} (facade, tower, library)")))?;
+        self.set(p, name, "example", format!("example {name}"), ("", ""));
+        Ok(self.summary())
+    }
+
+    /// Queues a file for [`Session::load_files`].
+    pub fn add_file(&mut self, name: String, bytes: Vec<u8>) {
+        self.pending.push((name, bytes));
+    }
+
+    /// Loads the queued files: one project JSON, or two meshes (surface + layout). `surface` and
+    /// `layout` name the roles; without them the mesh with more faces is the surface.
+    pub fn load_files(&mut self, surface: Option<String>, layout: Option<String>) -> Result<String, JsError> {
+        let files = std::mem::take(&mut self.pending);
+        let names: Vec<&str> = files.iter().map(|f| f.0.as_str()).collect();
+        let is_json = |n: &str| n.to_ascii_lowercase().ends_with(".json");
+        if files.len() == 1 && is_json(&files[0].0) {
+            let (n, b) = &files[0];
+            let p = Project::from_bytes(n, b).map_err(err)?;
+            self.set(p, n, "project", format!("project {n}"), ("", ""));
+            return Ok(self.summary());
+        }
+        if files.len() != 2 || names.iter().any(|n| is_json(n)) {
+            return Err(err(format!(
+                "drop one project JSON, or two meshes (surface + layout: OBJ, PLY or STL); got {} file(s): {}",
+                files.len(), names.join(", "))));
+        }
+        self.meshes(&files, surface.as_deref(), layout.as_deref())
+    }
+
+    /// Solves the loaded input with `options` (JSON of [`SolveOptions`]); `progress(stage,
+    /// fraction)` is called along the way. Returns `{report: string, geometry: {typed arrays}}`.
+    pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        apply(&mut p, o)?;
+        let opts = api::Options::from_project(&p).map_err(err)?;
+        let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
+        let sol = api::solve(&p, &opts, &mut pr).map_err(err)?;
+        api::Progress::report(&mut pr, "render geometry", 0.0);
+        let g = geometry::build(&p, &sol.panel_meshes, &sol);
+        let out = Object::new();
+        Reflect::set(&out, &"report".into(), &JsValue::from_str(&serde_json::to_string(&sol.report).map_err(err)?)).ok();
+        Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
+        self.solved = Some((p, sol));
+        Ok(out)
+    }
+
+    /// The loaded surface alone (shown before the first solve): `{centre, radius,
+    /// surfacePositions, surfaceNormals, surfaceIndices}`.
+    pub fn input_geometry(&self) -> Result<Object, JsError> {
+        let p = self.project.as_ref().ok_or_else(|| err("nothing loaded"))?;
+        let g = geometry::build(p, &[], &Solution { report: empty_report(), panel_meshes: vec![] });
+        Ok(g.to_js())
+    }
+
+    /// An export of the last solution: `panels-obj`, `schedule-csv`, `project-json` (the
+    /// loaded input with `options` applied) or `glb` (bytes). Text formats return a string.
+    pub fn export(&self, format: &str, options: &str) -> Result<JsValue, JsError> {
+        if format == "project-json" {
+            let mut p = self.project.clone().ok_or_else(|| err("nothing loaded"))?;
+            let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("options: {e}")))?;
+            apply(&mut p, o)?;
+            return Ok(JsValue::from_str(&p.to_json()));
+        }
+        let (p, sol) = self.solved.as_ref().ok_or_else(|| err("no solution yet: solve first"))?;
+        super::exports::export(format, p, sol).map_err(err)
+    }
+}
+
+impl Default for Session {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
+    let check = |name: &str, v: Option<f64>| -> Result<Option<f64>, JsError> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(err(format!("{name} must be a positive number, got {x}"))),
+            v => Ok(v),
+        }
+    };
+    if let Some(v) = check("kink_deg", o.kink_deg)? { p.thresholds.kink_deg = v; }
+    if let Some(v) = check("divergence_mm", o.divergence_mm)? { p.thresholds.divergence_mm = v; }
+    if let Some(v) = check("deviation_mm", o.deviation_mm)? { p.thresholds.deviation_mm = v; }
+    if let Some(c) = o.costs { p.costs = c; }
+    if let Some(t) = o.types { p.types = t; }
+    if let Some(n) = o.seam_samples { p.seam_samples = n; }
+    if o.sharp_auto_deg.is_some() { p.sharp_auto_deg = o.sharp_auto_deg; }
+    if let Some(s) = o.seed { p.seed = s; }
+    Ok(())
+}
+
+fn empty_report() -> crate::io::report::Report {
+    serde_json::from_str(r#"{"format":"paneling-report","version":1,"units":"m","thresholds":{"kink_deg":1,"divergence_mm":1,"deviation_mm":1,"sharp_auto_deg":null},
+        "cost_table":{"name":"","mold_cost":{},"panel_cost":{}},"total_cost":0,"all_custom_cost":0,"savings":0,"valid":true,"molds":[],"panels":[],
+        "seam_samples":0,"seams":[],"interior_points":[],"summary":{"molds_by_type":{},"panels_by_type":{},"max_divergence_mm":0,"max_kink_deg":0,
+        "max_kink_sharp_deg":0,"max_deviation_mm":0,"violations":0},"seconds":{}}"#).expect("empty report parses")
+}
+
+impl Session {
+    fn set(&mut self, p: Project, name: &str, source: &str, message: String, files: (&str, &str)) {
+        self.project = Some(p);
+        self.name = name.into();
+        self.source = source.into();
+        self.message = message;
+        self.files = (files.0.into(), files.1.into());
+        self.solved = None;
+    }
+
+    fn summary(&self) -> String {
+        let p = self.project.as_ref().expect("summary after a load");
+        serde_json::to_string(&InputSummary {
+            name: &self.name, source: &self.source, message: self.message.clone(),
+            surface_file: &self.files.0, layout_file: &self.files.1,
+            surface_vertices: p.surface.vertices.len(), surface_triangles: p.surface.triangles.len(),
+            layout_vertices: p.layout.vertices.len(), layout_faces: p.layout.faces.len(),
+            sharp_edges: p.layout.sharp_edges.len(), units: &p.units, thresholds: p.thresholds,
+            costs: &p.costs, types: &p.types,
+            has_importance: p.importance.is_some() || p.importance_values.is_some(),
+        })
+        .expect("summary serialises")
+    }
+
+    /// Two meshes: parse both, pick the roles, build the project.
+    fn meshes(&mut self, files: &[(String, Vec<u8>)], surface: Option<&str>, layout: Option<&str>)
+        -> Result<String, JsError> {
+        let _ = (files, surface, layout);
+        Err(err("loading mesh files needs the mesh importers (not merged yet); drop a project JSON"))
+    }
+}
