@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Builds the static site into dist/: two wasm builds of the crate (worker: solver only; page:
+# renderer with wgpu), each through wasm-bindgen --target web, optionally shrunk with binaryen's
+# wasm-opt from node_modules (set PANELING_NO_WASM_OPT=1 to skip), plus www/. The WGSL shaders
+# are embedded in the page wasm (include_str!), so shaders/ is not copied.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+TARGET=wasm32-unknown-unknown
+OUT=dist
+STAGE=target/web-stage
+mkdir -p "$STAGE"
+rm -rf "$OUT"
+mkdir -p "$OUT/pkg"
+
+build() { # name, cargo feature args...
+  local name=$1; shift
+  local t0=$SECONDS
+  cargo build --release --target $TARGET --lib --no-default-features "$@"
+  # Both builds write the same file name: copy it out before the next build overwrites it.
+  cp "target/$TARGET/release/paneling.wasm" "$STAGE/$name.wasm"
+  wasm-bindgen --target web --no-typescript --out-name "$name" --out-dir "$OUT/pkg" "$STAGE/$name.wasm"
+  echo "[build] $name: cargo + wasm-bindgen in $((SECONDS - t0)) s" >&2
+}
+
+build paneling_worker
+build paneling_viewer --features viewer
+
+OPT=node_modules/.bin/wasm-opt
+if [ -x "$OPT" ] && [ "${PANELING_NO_WASM_OPT:-0}" != 1 ]; then
+  for f in "$OUT"/pkg/*_bg.wasm; do
+    t0=$SECONDS
+    # The features rustc enables by default for wasm32 (wasm-bindgen strips the features section).
+    "$OPT" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+      --enable-mutable-globals --enable-reference-types --enable-multivalue -o "$f.opt" "$f"
+    mv "$f.opt" "$f"
+    echo "[build] wasm-opt -Oz $(basename "$f") in $((SECONDS - t0)) s" >&2
+  done
+else
+  echo "[build] wasm-opt skipped (${OPT} missing or PANELING_NO_WASM_OPT=1)" >&2
+fi
+
+cp -r www/. "$OUT/"
+for f in "$OUT"/pkg/*_bg.wasm; do
+  printf '[build] %-28s %9d bytes (%d gzipped)\n' "$(basename "$f")" "$(stat -c %s "$f")" "$(gzip -9c "$f" | wc -c)"
+done
+echo "[build] dist/ ready ($(du -sh "$OUT" | cut -f1))"
