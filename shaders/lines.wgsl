@@ -1,12 +1,12 @@
-// Seams as lines (sharp seams highlighted by their vertex colour), lifted a little towards the
-// camera in depth so they are not hidden by the panels they lie on.
+// Seams as lines (sharp seams highlighted by their vertex colour), moved a little towards the
+// camera (u.p1.w model units) so the panels they lie on do not hide them.
 
 struct Uniforms {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,
     light: vec4<f32>,
     p0: vec4<f32>,
-    p1: vec4<f32>,       // .w = depth lift in NDC units
+    p1: vec4<f32>,       // .z = 1 if the target is sRGB, .w = lift towards the camera (model units)
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
@@ -24,9 +24,8 @@ struct VOut {
 @vertex
 fn vs_main(v: VIn) -> VOut {
     var o: VOut;
-    var c = u.view_proj * vec4<f32>(v.pos, 1.0);
-    c.z = c.z - u.p1.w * c.w;
-    o.clip = c;
+    let lifted = v.pos + normalize(u.eye.xyz - v.pos) * u.p1.w;
+    o.clip = u.view_proj * vec4<f32>(lifted, 1.0);
     o.col = v.col;
     return o;
 }

@@ -282,7 +282,7 @@ impl Renderer {
         let v = &self.view;
         u[24..28].copy_from_slice(&[v.mode as u32 as f32, v.range.0, v.range.1, v.selected as f32]);
         let ghost_alpha = if self.panels.is_some() { 0.22 } else { 0.95 };
-        let lift = 2e-4 * (self.camera.radius / self.camera.distance.max(1e-6)).max(0.05);
+        let lift = 0.004 * self.camera.radius.min(self.camera.distance);
         u[28..32].copy_from_slice(&[v.zebra_stripes, ghost_alpha, self.srgb as u32 as f32, lift]);
         self.queue.write_buffer(&self.uniforms, 0, bytes(&u));
     }

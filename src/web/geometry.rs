@@ -37,6 +37,10 @@ pub struct RenderGeometry {
     /// Per-vertex fields: divergence (mm), kink (deg), deviation (mm), importance (0..1, empty
     /// when the project has no importance).
     pub fields: Vec<(&'static str, Vec<f32>)>,
+    /// Per seam sample (all seams in report order): divergence (mm) and kink (deg, non-sharp
+    /// seams only), for the cumulative histograms.
+    pub sample_divergence: Vec<f32>,
+    pub sample_kink: Vec<f32>,
     pub surface_positions: Vec<f32>,
     pub surface_normals: Vec<f32>,
     pub surface_indices: Vec<u32>,
@@ -139,6 +143,10 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
                 _ => 0.0,
             };
             let at = DVec3::from_array(s.curve_points[k]);
+            g.sample_divergence.push((a.distance(b) * mm) as f32);
+            if let Some(kk) = kink {
+                g.sample_kink.push(kk as f32);
+            }
             for p in [pi, pj] {
                 if p < samples.len() {
                     samples[p].push(Sample { at, divergence: a.distance(b) * mm, kink, importance: imp });
@@ -217,6 +225,8 @@ impl RenderGeometry {
             set(&f, name, &Float32Array::from(&v[..]));
         }
         set(&o, "fields", &f);
+        set(&o, "sampleDivergence", &Float32Array::from(&self.sample_divergence[..]));
+        set(&o, "sampleKink", &Float32Array::from(&self.sample_kink[..]));
         set(&o, "surfacePositions", &Float32Array::from(&self.surface_positions[..]));
         set(&o, "surfaceNormals", &Float32Array::from(&self.surface_normals[..]));
         set(&o, "surfaceIndices", &Uint32Array::from(&self.surface_indices[..]));

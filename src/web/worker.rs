@@ -46,6 +46,8 @@ struct InputSummary<'a> {
     costs: &'a CostSpec,
     types: &'a [String],
     has_importance: bool,
+    /// The built-in cost tables, for the page's editable table.
+    presets: [crate::cost::CostTable; 2],
 }
 
 /// One loaded input and its last solution.
@@ -147,16 +149,28 @@ impl Session {
 
     /// An export of the last solution: `panels-obj`, `schedule-csv`, `project-json` (the
     /// loaded input with `options` applied) or `glb` (bytes). Text formats return a string.
-    pub fn export(&self, format: &str, options: &str) -> Result<JsValue, JsError> {
+    pub fn export(&mut self, format: &str, options: &str) -> Result<JsValue, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("options: {e}")))?;
+        apply(&mut p, o)?;
         if format == "project-json" {
-            let mut p = self.project.clone().ok_or_else(|| err("nothing loaded"))?;
-            let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("options: {e}")))?;
-            apply(&mut p, o)?;
             return Ok(JsValue::from_str(&p.to_json()));
         }
-        let (p, sol) = self.solved.as_ref().ok_or_else(|| err("no solution yet: solve first"))?;
+        // The page may show a solution another worker found (a sweep point): solve it here too
+        // (the solver is deterministic for a project and seed).
+        if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
+            let opts = api::Options::from_project(&p).map_err(err)?;
+            let sol = api::solve(&p, &opts, &mut Quiet).map_err(err)?;
+            self.solved = Some((p, sol));
+        }
+        let (p, sol) = self.solved.as_ref().expect("solved above");
         super::exports::export(format, p, sol).map_err(err)
     }
+}
+
+struct Quiet;
+impl api::Progress for Quiet {
+    fn report(&mut self, _: &str, _: f64) {}
 }
 
 impl Default for Session {
@@ -210,6 +224,7 @@ impl Session {
             sharp_edges: p.layout.sharp_edges.len(), units: &p.units, thresholds: p.thresholds,
             costs: &p.costs, types: &p.types,
             has_importance: p.importance.is_some() || p.importance_values.is_some(),
+            presets: [crate::cost::CostTable::glass(), crate::cost::CostTable::metal()],
         })
         .expect("summary serialises")
     }

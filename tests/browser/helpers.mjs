@@ -1,0 +1,101 @@
+// Shared set-up for the browser tests: a static server for dist/ on a free localhost port,
+// Debian's chromium through playwright-core (flags from shared/TOOLCHAIN.md), and helpers that
+// check what the page shows.
+import http from 'node:http';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+export const DIST = path.join(root, 'dist');
+export const ARTIFACTS = path.join(root, 'test-artifacts');
+fs.mkdirSync(ARTIFACTS, { recursive: true });
+
+const TYPES = {
+  '.html': 'text/html; charset=utf-8', '.js': 'text/javascript; charset=utf-8', '.mjs': 'text/javascript; charset=utf-8',
+  '.css': 'text/css; charset=utf-8', '.wasm': 'application/wasm', '.json': 'application/json', '.png': 'image/png',
+  '.svg': 'image/svg+xml', '.wgsl': 'text/plain; charset=utf-8',
+};
+
+/// Serves dist/ under `prefix` (a sub-path, to check that every URL is relative).
+export function serve(prefix = '/app/') {
+  const server = http.createServer((req, res) => {
+    const url = new URL(req.url, 'http://x');
+    if (!url.pathname.startsWith(prefix)) { res.writeHead(404); res.end('outside the app'); return; }
+    let rel = decodeURIComponent(url.pathname.slice(prefix.length)) || 'index.html';
+    const file = path.join(DIST, path.normalize(rel));
+    if (!file.startsWith(DIST) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); res.end('not found'); return; }
+    res.writeHead(200, { 'content-type': TYPES[path.extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store' });
+    fs.createReadStream(file).pipe(res);
+  });
+  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => {
+    const { port } = server.address();
+    resolve({ server, origin: `http://127.0.0.1:${port}`, url: `http://127.0.0.1:${port}${prefix}`, close: () => new Promise((r) => server.close(r)) });
+  }));
+}
+
+const BASE_ARGS = ['--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'];
+const WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader'];
+
+/// `backend` = 'webgpu' (WebGPU flags) or 'webgl2' (plain chromium; the page is opened with ?backend=webgl2).
+export function launch(backend) {
+  return chromium.launch({
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    args: backend === 'webgpu' ? [...BASE_ARGS, ...WEBGPU_ARGS] : BASE_ARGS,
+  });
+}
+
+export const BACKENDS = (process.env.PANELING_BACKENDS ?? 'webgpu,webgl2').split(',');
+
+/// Opens the app; records console errors, page errors and requests that leave the origin.
+export async function openPage(browser, srv, backend, query = '') {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const log = { console: [], errors: [], foreign: [] };
+  page.on('console', (m) => log.console.push(`${m.type()}: ${m.text()}`));
+  page.on('pageerror', (e) => log.errors.push(String(e)));
+  const watch = (req) => {
+    const u = req.url();
+    if (!(u.startsWith(srv.origin + '/') || u.startsWith('data:') || u.startsWith('blob:'))) log.foreign.push(u);
+  };
+  page.on('request', watch);
+  context.on('request', watch); // worker requests too
+  const q = new URLSearchParams(query);
+  if (backend === 'webgl2') q.set('backend', 'webgl2');
+  const qs = q.toString();
+  await page.goto(srv.url + (qs ? `?${qs}` : ''));
+  return { context, page, log };
+}
+
+/// Waits until #status has one of `states` (comma list); returns the state.
+export async function waitState(page, states = 'done', timeout = 120000) {
+  const want = states.split(',');
+  await page.waitForFunction((w) => w.includes(document.getElementById('status')?.dataset.state), want, { timeout });
+  return page.$eval('#status', (s) => s.dataset.state);
+}
+
+/// Pixel statistics of the canvas from a screenshot, decoded in the page: distinct colours and
+/// the luminance variance. A blank canvas has one colour and zero variance.
+export async function canvasStats(page, file) {
+  const canvas = await page.$('#canvas');
+  const png = await canvas.screenshot(file ? { path: file } : {});
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = new OffscreenCanvas(img.width, img.height);
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, img.width, img.height).data;
+    const colours = new Set();
+    let s = 0, s2 = 0, n = 0;
+    for (let i = 0; i < d.length; i += 16) {
+      const l = 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
+      s += l; s2 += l * l; n++;
+      colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    }
+    const mean = s / n;
+    return { width: img.width, height: img.height, colours: colours.size, variance: s2 / n - mean * mean, mean };
+  }, png.toString('base64'));
+}

@@ -1,0 +1,96 @@
+// The page side of the solver worker: requests with ids and promises, progress callbacks,
+// cancel = terminate + respawn, and re-feeding the kept input bytes to a fresh worker.
+
+let nextId = 1;
+
+export class SolverWorker {
+  /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned already).
+  constructor({ onCrash } = {}) {
+    this.onCrash = onCrash ?? (() => {});
+    this.input = null;      // what the page last loaded: {type, name} or {type, files, roles}
+    this.loaded = null;     // the input this worker instance has loaded
+    this.spawn();
+  }
+
+  spawn() {
+    this.pending = new Map();
+    this.loaded = null;
+    const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    this.worker = w;
+    w.onmessage = (e) => this.receive(e.data);
+    w.onerror = (e) => {
+      e.preventDefault?.();
+      this.crash(`the solver worker failed: ${e.message || 'script error'}`, this.pending.size > 0);
+    };
+  }
+
+  receive(m) {
+    if (m.type === 'ready') return;
+    const p = this.pending.get(m.id);
+    if (m.type === 'error' && m.panic) {
+      if (p) { this.pending.delete(m.id); p.reject(new Error(m.message)); }
+      this.crash(m.message, !!p);
+      return;
+    }
+    if (!p) return;
+    if (m.type === 'progress') { p.onProgress?.(m.stage, m.fraction); return; }
+    this.pending.delete(m.id);
+    if (m.type === 'error') p.reject(new Error(m.message));
+    else p.resolve(m);
+  }
+
+  crash(message, hadPending) {
+    this.restart(new Error(message));
+    this.onCrash(message, hadPending);
+  }
+
+  /// Terminates the worker (rejecting what is in flight with `reason`) and starts a fresh one.
+  restart(reason = new Error('cancelled')) {
+    this.worker.terminate();
+    const pending = this.pending;
+    this.spawn();
+    for (const p of pending.values()) p.reject(reason);
+  }
+
+  get busy() {
+    return this.pending.size > 0;
+  }
+
+  request(msg, { transfer = [], onProgress } = {}) {
+    const id = nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, onProgress });
+      this.worker.postMessage({ ...msg, id }, transfer);
+    });
+  }
+
+  /// Loads an input descriptor; the page keeps the bytes (copied, not transferred).
+  async load(input) {
+    const r = await this.request(input);
+    this.input = input;
+    this.loaded = input;
+    return r;
+  }
+
+  async ensureLoaded() {
+    if (this.input && this.loaded !== this.input) {
+      const input = this.input;
+      await this.request(input);
+      this.loaded = input;
+    }
+  }
+
+  async solve(options, onProgress) {
+    await this.ensureLoaded();
+    return this.request({ type: 'solve', options }, { onProgress });
+  }
+
+  async export(format, options) {
+    await this.ensureLoaded();
+    return (await this.request({ type: 'export', format, options })).data;
+  }
+
+  terminate() {
+    this.worker.terminate();
+  }
+}

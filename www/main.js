@@ -1,0 +1,468 @@
+// The page: wires the UI, the solver worker(s) and the view together, and exposes the
+// scripting API of SPEC section 7 as window.paneling.
+import { View } from './view.js';
+import { SolverWorker } from './api.js';
+import * as ui from './ui.js';
+import { loadSession, saveSession } from './store.js';
+import { TYPE_ORDER } from './colors.js';
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const DEFAULT_TYPES = ['plane', 'cylinder', 'paraboloid', 'torus', 'cubic', 'cone'];
+
+const app = {
+  view: null,
+  worker: null,
+  inputSummary: null,
+  report: null,        // parsed report shown
+  shown: null,         // {reportText, geometry, ms, options} shown
+  solving: null,       // token of the running solve
+  sweepWorkers: [],
+  sweepPoints: [],
+  needFit: true,
+  presets: {},
+  costPreset: 'glass',
+  costTable: null,
+  types: [...DEFAULT_TYPES],
+  metrics: { firstPaneling: null, firstResultAt: null, solves: [] },
+};
+
+// ---------------------------------------------------------------- status and errors
+
+function setStatus(state, text, fraction = null) {
+  const s = $('status');
+  s.dataset.state = state;
+  $('status-text').textContent = text;
+  const p = $('status-progress');
+  p.hidden = fraction == null;
+  if (fraction != null) p.value = fraction;
+  $('cancel').hidden = state !== 'solving';
+}
+
+function showError(message) {
+  const li = document.createElement('li');
+  li.className = 'error';
+  li.innerHTML = '<span class="msg"></span><button type="button" title="dismiss">×</button>';
+  li.querySelector('.msg').textContent = message;
+  li.querySelector('button').onclick = () => li.remove();
+  $('errors').appendChild(li);
+  while ($('errors').children.length > 5) $('errors').firstChild.remove();
+  setStatus('error', 'error (see above)');
+}
+
+const isCancel = (e) => /^(cancelled|superseded)/.test(e?.message ?? '');
+
+function fail(e) {
+  if (!isCancel(e)) showError(e.message ?? String(e));
+  return e;
+}
+
+function newWorker() {
+  return new SolverWorker({ onCrash: (message, hadPending) => { if (!hadPending) showError(message); } });
+}
+
+// ---------------------------------------------------------------- options and controls
+
+const SLIDERS = [
+  ['kink', 'kink_deg', '°'], ['divergence', 'divergence_mm', 'mm'], ['deviation', 'deviation_mm', 'mm'],
+];
+
+function uiOptions() {
+  const o = {};
+  for (const [id, key] of SLIDERS) o[key] = Number($(id).value);
+  o.costs = app.costPreset === 'custom' ? structuredClone(app.costTable) : app.costPreset;
+  o.types = [...app.types];
+  return o;
+}
+
+function showSliderValues() {
+  for (const [id, , unit] of SLIDERS) $(`${id}-out`).textContent = `${Number($(id).value)} ${unit}`;
+}
+
+function setControls(o) {
+  for (const [id, key] of SLIDERS) {
+    if (o[key] == null) continue;
+    const s = $(id);
+    if (o[key] > Number(s.max)) s.max = o[key];
+    if (o[key] < Number(s.min)) s.min = o[key];
+    s.value = o[key];
+  }
+  showSliderValues();
+  if (typeof o.costs === 'string') {
+    app.costPreset = o.costs;
+    app.costTable = structuredClone(app.presets[o.costs] ?? app.costTable);
+  } else if (o.costs && typeof o.costs === 'object') {
+    app.costPreset = 'custom';
+    app.costTable = structuredClone(o.costs);
+  }
+  $('cost-preset').value = app.costPreset;
+  if (app.costTable) ui.renderCostTable($('cost-table').tBodies[0], app.costTable, onCostEdit);
+  if (Array.isArray(o.types)) {
+    app.types = o.types.filter((t) => t !== 'custom');
+    ui.renderTypes($('types'), app.types, (t) => { app.types = t; uiSolve(); });
+  }
+}
+
+function onCostEdit(table) {
+  app.costTable = table;
+  app.costPreset = 'custom';
+  $('cost-preset').value = 'custom';
+  uiSolve();
+}
+
+// ---------------------------------------------------------------- showing results
+
+function summaryOf(r) {
+  return { summary: r.summary, total_cost: r.total_cost, all_custom_cost: r.all_custom_cost, savings: r.savings, valid: r.valid };
+}
+
+function show(result, { fit = false } = {}) {
+  app.shown = result;
+  app.report = result.report ?? JSON.parse(result.reportText);
+  if (app.view) {
+    app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
+    ui.renderLegend($('legend'), app.view);
+  }
+  ui.renderStats($('stats'), app.report, result.ms);
+  const t = app.report.thresholds;
+  ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm });
+  ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
+  $('panel-info').hidden = true;
+  if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = performance.now();
+}
+
+function showInput(r) {
+  app.inputSummary = r.summary;
+  const s = r.summary;
+  $('input-info').textContent = `${s.message}: ${s.surface_triangles} surface triangles, ${s.layout_faces} layout faces`;
+  $('input-info').title = s.message;
+  if (s.presets) for (const t of s.presets) app.presets[t.name] = t;
+  setControls({ ...s.thresholds, costs: s.costs, types: s.types });
+  app.report = null;
+  app.shown = null;
+  app.needFit = true;
+  if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
+  ui.renderStats($('stats'), null);
+  $('panel-info').hidden = true;
+}
+
+// ---------------------------------------------------------------- actions
+
+function stopRunning(reason) {
+  if (app.solving) { app.solving = null; app.worker.restart(new Error(reason)); }
+  stopSweep();
+}
+
+async function load(input) {
+  stopRunning('cancelled: a new input was loaded');
+  setStatus('loading', 'loading…');
+  try {
+    const r = await app.worker.load(input);
+    showInput(r);
+    setStatus('idle', `loaded ${r.summary.name}`);
+    autosave();
+    return r.summary;
+  } catch (e) {
+    throw fail(e);
+  }
+}
+
+function loadExample(name) {
+  $('example').value = name;
+  return load({ type: 'load-example', name });
+}
+
+async function loadFiles(files, roles) {
+  const list = await Promise.all([...files].map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
+  return load({ type: 'load-files', files: list, roles: roles ?? null });
+}
+
+async function solve(options = {}) {
+  const opts = { ...uiOptions(), ...options };
+  setControls(opts);
+  if (!app.worker.input) throw fail(new Error('nothing loaded: pick an example or drop files first'));
+  stopRunning('superseded by a newer solve');
+  const token = {};
+  app.solving = token;
+  setStatus('solving', 'solving…', 0);
+  try {
+    const r = await app.worker.solve(opts, (stage, f) => {
+      if (app.solving === token) setStatus('solving', `${stage}…`, f);
+    });
+    if (app.solving !== token) throw new Error('superseded');
+    app.solving = null;
+    const fit = app.needFit;
+    app.needFit = false;
+    show({ reportText: r.report, geometry: r.geometry, ms: r.ms, options: opts }, { fit });
+    app.metrics.solves.push(r.ms);
+    setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
+    autosave();
+    return summaryOf(app.report);
+  } catch (e) {
+    if (app.solving === token) {
+      app.solving = null;
+      if (!isCancel(e)) fail(e);
+    }
+    throw e;
+  }
+}
+
+function cancel() {
+  const running = !!app.solving || app.sweepWorkers.length > 0;
+  stopRunning('cancelled');
+  if (running) setStatus(app.report ? 'done' : 'idle', app.report ? 'cancelled (previous result shown)' : 'cancelled');
+}
+
+function uiSolve(options) {
+  solve(options).catch(() => {}); // errors are shown in the page already
+}
+
+// ---------------------------------------------------------------- sweep
+
+function stopSweep() {
+  for (const w of app.sweepWorkers) w.terminate();
+  app.sweepWorkers = [];
+}
+
+async function sweep({ from = Number($('sweep-from').value), to = Number($('sweep-to').value), steps = Number($('sweep-steps').value) } = {}) {
+  if (!app.worker.input) throw fail(new Error('nothing loaded: pick an example or drop files first'));
+  if (!(from > 0 && to > from && steps >= 2)) throw fail(new Error(`sweep: need 0 < from < to and at least 2 steps (got ${from}, ${to}, ${steps})`));
+  stopRunning('cancelled: sweep started');
+  const ks = Array.from({ length: steps }, (_, i) => Number((from * (to / from) ** (i / (steps - 1))).toPrecision(3)));
+  const n = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, ks.length, 16));
+  const base = uiOptions();
+  const input = app.worker.input;
+  const workers = Array.from({ length: n }, () => { const w = newWorker(); w.input = input; return w; });
+  app.sweepWorkers = workers;
+  app.sweepPoints = [];
+  const queue = [...ks];
+  let done = 0;
+  setStatus('solving', `sweep 0/${ks.length} (${n} workers)`, 0);
+  const redraw = () => ui.sweepPlot($('sweep-plot'), app.sweepPoints, null, pickSweepPoint);
+  try {
+    await Promise.all(workers.map(async (w) => {
+      while (queue.length && app.sweepWorkers === workers) {
+        const k = queue.shift();
+        const r = await w.solve({ ...base, kink_deg: k });
+        app.sweepPoints.push({ kink_deg: k, report: JSON.parse(r.report), reportText: r.report, geometry: r.geometry, ms: r.ms, options: { ...base, kink_deg: k } });
+        done++;
+        setStatus('solving', `sweep ${done}/${ks.length} (${n} workers)`, done / ks.length);
+        redraw();
+      }
+    }));
+  } catch (e) {
+    if (app.sweepWorkers === workers) { stopSweep(); fail(e); }
+    throw e;
+  } finally {
+    if (app.sweepWorkers === workers) stopSweep();
+  }
+  if (done < ks.length) throw new Error('cancelled');
+  setStatus('done', `sweep of ${ks.length} kink limits done`);
+  return app.sweepPoints.map((p) => ({ kink_deg: p.kink_deg, total_cost: p.report.total_cost, max_kink_deg: p.report.summary.max_kink_deg, molds: p.report.molds.length, valid: p.report.valid }));
+}
+
+function pickSweepPoint(p) {
+  setControls(p.options);
+  show(p, { fit: false });
+  ui.sweepPlot($('sweep-plot'), app.sweepPoints, p, pickSweepPoint);
+  setStatus('done', `showing the sweep point for kink ≤ ${p.kink_deg}°`);
+  autosave();
+}
+
+// ---------------------------------------------------------------- exports
+
+function download(name, data, type) {
+  const blob = data instanceof Blob ? data : new Blob([data], { type });
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
+
+async function exportFile(format) {
+  const base = (app.inputSummary?.name ?? 'paneling').replace(/\.[^.]*$/, '').replace(/[^\w.-]+/g, '_');
+  if (format === 'png') {
+    if (!app.view) throw fail(new Error('screenshot: no renderer'));
+    return download(`${base}.png`, await app.view.screenshot(), 'image/png');
+  }
+  if (format === 'project-json') {
+    const data = await app.worker.export('project-json', app.shown?.options ?? uiOptions());
+    return download(`${base}.paneling.json`, data, 'application/json');
+  }
+  if (!app.shown) throw fail(new Error(`export ${format}: no result yet, solve first`));
+  if (format === 'report-json') return download(`${base}.report.json`, app.shown.reportText, 'application/json');
+  const names = { 'schedule-csv': [`${base}.schedule.csv`, 'text/csv'], 'panels-obj': [`${base}.panels.obj`, 'text/plain'], glb: [`${base}.glb`, 'model/gltf-binary'] };
+  const [name, type] = names[format] ?? [];
+  if (!name) throw fail(new Error(`unknown export ${format}`));
+  setStatus('solving', `exporting ${format}…`);
+  try {
+    const data = await app.worker.export(format, app.shown.options);
+    download(name, data, type);
+    setStatus('done', `exported ${name}`);
+  } catch (e) {
+    throw fail(e);
+  }
+}
+
+// ---------------------------------------------------------------- autosave
+
+let saveTimer = 0;
+function autosave() {
+  clearTimeout(saveTimer);
+  saveTimer = setTimeout(() => {
+    const v = app.view;
+    saveSession({
+      version: 1,
+      input: app.worker.input,
+      inputSummary: app.inputSummary,
+      options: uiOptions(),
+      mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked,
+      camera: v ? v.camera() : null,
+      result: app.shown ? { reportText: app.shown.reportText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options } : null,
+    }).catch((e) => console.warn('autosave failed', e));
+  }, 300);
+}
+
+async function restore(saved) {
+  app.worker.input = saved.input;
+  app.inputSummary = saved.inputSummary;
+  if (saved.inputSummary?.presets) for (const t of saved.inputSummary.presets) app.presets[t.name] = t;
+  $('input-info').textContent = `${saved.inputSummary?.message ?? 'restored'} (restored)`;
+  if (saved.input?.type === 'load-example') $('example').value = saved.input.name;
+  setControls(saved.options ?? {});
+  $('color-mode').value = saved.mode ?? 'type';
+  $('show-ghost').checked = !!saved.ghost;
+  $('show-seams').checked = saved.seams !== false;
+  applyViewToggles();
+  if (saved.result) {
+    show(saved.result, { fit: !saved.camera });
+    app.needFit = false;
+    if (saved.camera) app.view?.setCamera(saved.camera);
+    setStatus('done', 'restored the last session');
+  } else {
+    setStatus('idle', 'restored the last input');
+  }
+}
+
+// ---------------------------------------------------------------- wiring
+
+function applyViewToggles() {
+  if (!app.view) return;
+  app.view.setMode($('color-mode').value);
+  app.view.setGhost($('show-ghost').checked);
+  app.view.setSeams($('show-seams').checked);
+  ui.renderLegend($('legend'), app.view);
+}
+
+function wire() {
+  showSliderValues();
+  for (const [id] of SLIDERS) {
+    $(id).addEventListener('input', showSliderValues);
+    $(id).addEventListener('change', () => uiSolve());
+  }
+  $('example').addEventListener('change', () => loadExample($('example').value).then(() => uiSolve(), () => {}));
+  $('file-input').addEventListener('change', (e) => {
+    const files = [...e.target.files];
+    e.target.value = '';
+    loadFiles(files).then(() => uiSolve(), () => {});
+  });
+  $('cost-preset').addEventListener('change', () => {
+    const v = $('cost-preset').value;
+    app.costPreset = v;
+    if (v !== 'custom') app.costTable = structuredClone(app.presets[v] ?? app.costTable);
+    if (app.costTable) ui.renderCostTable($('cost-table').tBodies[0], app.costTable, onCostEdit);
+    uiSolve();
+  });
+  $('solve').addEventListener('click', () => uiSolve());
+  $('cancel').addEventListener('click', cancel);
+  $('sweep').addEventListener('click', () => sweep().catch(() => {}));
+  for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
+  for (const id of ['color-mode', 'show-ghost', 'show-seams']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
+  $('fit').addEventListener('click', () => app.view?.fit());
+  $('panel-info').addEventListener('click', (e) => {
+    if (e.target.classList.contains('close')) { $('panel-info').hidden = true; app.view?.setSelected(-1); }
+  });
+  // Drag and drop of files anywhere on the page.
+  let depth = 0;
+  document.addEventListener('dragenter', (e) => { e.preventDefault(); depth++; document.body.classList.add('dragging'); });
+  document.addEventListener('dragleave', () => { if (--depth <= 0) { depth = 0; document.body.classList.remove('dragging'); } });
+  document.addEventListener('dragover', (e) => e.preventDefault());
+  document.addEventListener('drop', (e) => {
+    e.preventDefault();
+    depth = 0;
+    document.body.classList.remove('dragging');
+    const files = [...(e.dataTransfer?.files ?? [])];
+    if (files.length) loadFiles(files).then(() => uiSolve(), () => {});
+  });
+  window.addEventListener('pagehide', () => autosave());
+}
+
+async function createView() {
+  const force = params.get('backend') === 'webgl2';
+  let canvas = $('canvas');
+  try {
+    return await View.create(canvas, force);
+  } catch (e) {
+    if (force) throw e;
+    // A canvas keeps its first context type: retry WebGL2 on a fresh canvas.
+    console.warn('WebGPU renderer failed, falling back to WebGL2:', e);
+    const fresh = canvas.cloneNode(false);
+    canvas.replaceWith(fresh);
+    return View.create(fresh, true);
+  }
+}
+
+async function boot() {
+  wire();
+  ui.renderTypes($('types'), app.types, (t) => { app.types = t; uiSolve(); });
+  ui.renderStats($('stats'), null);
+  app.worker = newWorker();
+  setStatus('loading', 'starting…');
+  const savedP = params.has('fresh') ? Promise.resolve(null) : loadSession();
+  try {
+    app.view = await createView();
+    $('backend').textContent = app.view.backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
+    $('backend').dataset.backend = app.view.backend;
+    app.view.onPick = (id) => {
+      app.view.setSelected(id);
+      ui.renderPanelInfo($('panel-info'), app.report, id);
+    };
+    app.view.onFrame = () => {
+      if (app.report && app.metrics.firstPaneling == null) app.metrics.firstPaneling = performance.now();
+    };
+    applyViewToggles();
+  } catch (e) {
+    $('backend').textContent = 'no renderer';
+    showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`);
+  }
+  const saved = await savedP;
+  if (saved?.input) {
+    await restore(saved);
+  } else {
+    const name = params.get('example') ?? 'facade';
+    if (name !== 'none') {
+      await loadExample(name).then(() => solve()).catch(() => {});
+    } else {
+      setStatus('idle', 'ready');
+    }
+  }
+}
+
+window.paneling = {
+  loadExample,
+  loadFiles,
+  solve,
+  cancel,
+  report: () => app.report,
+  renderer: () => ({ backend: app.view?.backend ?? null, frames: app.view?.frames ?? 0 }),
+  // Beyond SPEC section 7: for presentations and tests.
+  sweep,
+  export: exportFile,
+  metrics: () => ({ ...app.metrics }),
+  _debugPanic: () => app.worker.request({ type: 'debug-panic' }).catch((e) => { throw fail(e); }),
+  _types: TYPE_ORDER,
+};
+window.paneling.ready = boot();
