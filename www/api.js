@@ -9,6 +9,8 @@ export class SolverWorker {
     this.onCrash = onCrash ?? (() => {});
     this.input = null;      // what the page last loaded: {type, name} or {type, files, roles}
     this.loaded = null;     // the input this worker instance has loaded
+    this.generation = 0;    // bumped by every restart: work begun before it is stale
+    this.reason = null;     // why the last restart happened
     this.spawn();
   }
 
@@ -48,6 +50,8 @@ export class SolverWorker {
   restart(reason = new Error('cancelled')) {
     this.worker.terminate();
     const pending = this.pending;
+    this.generation++;
+    this.reason = reason;
     this.spawn();
     for (const p of pending.values()) p.reject(reason);
   }
@@ -80,14 +84,21 @@ export class SolverWorker {
     }
   }
 
-  async solve(options, onProgress) {
+  /// Loads the input if this instance lacks it, then sends `msg`; a restart in between rejects
+  /// with the restart's reason instead of reaching the fresh worker.
+  async afterLoad(msg, opts) {
+    const gen = this.generation;
     await this.ensureLoaded();
-    return this.request({ type: 'solve', options }, { onProgress });
+    if (gen !== this.generation) throw this.reason;
+    return this.request(msg, opts);
+  }
+
+  solve(options, onProgress) {
+    return this.afterLoad({ type: 'solve', options }, { onProgress });
   }
 
   async export(format, options) {
-    await this.ensureLoaded();
-    return (await this.request({ type: 'export', format, options })).data;
+    return (await this.afterLoad({ type: 'export', format, options })).data;
   }
 
   terminate() {

@@ -1,0 +1,265 @@
+// Browser tests of the page, for both backends (WebGPU with the SwiftShader flags, and WebGL2
+// forced with ?backend=webgl2): examples solve in the worker, the canvas is not blank, errors,
+// cancel, sweep, exports, autosave, panics, no foreign requests, no long main-thread tasks,
+// and the time to the first paneling on screen.
+import { test, describe, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
+
+const EXAMPLES = ['facade', 'tower', 'library'];
+const srv = await serve('/app/');
+after(() => srv.close());
+
+const median = (v) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
+
+for (const backend of BACKENDS) {
+  describe(`page on ${backend}`, () => {
+    let browser;
+    before(async () => { browser = await launch(backend); });
+    after(async () => { await browser?.close(); });
+
+    async function fresh(query = '') {
+      const o = await openPage(browser, srv, backend, query);
+      await waitState(o.page, 'done,error,idle');
+      return o;
+    }
+
+    test('loads and solves each example in the worker; stats, pixels and backend shown; no foreign requests', async () => {
+      const { page, log, context } = await fresh('example=none');
+      const bad = [];
+      page.on('response', (r) => { if (r.status() >= 400) bad.push(`${r.status()} ${r.url()}`); });
+      for (const name of EXAMPLES) {
+        const input = await page.evaluate((n) => window.paneling.loadExample(n), name);
+        assert.equal(input.name, name);
+        assert.ok(input.surface_triangles > 0 && input.layout_faces > 0, `input summary of ${name}`);
+        const s = await page.evaluate(() => window.paneling.solve({}));
+        assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done');
+        for (const k of ['summary', 'total_cost', 'all_custom_cost', 'savings', 'valid']) assert.ok(k in s, `summary has ${k}`);
+        const rep = await page.evaluate(() => window.paneling.report());
+        assert.equal(rep.format, 'paneling-report');
+        assert.ok(rep.panels.length > 0);
+        const stats = await page.$eval('#stats', (t) => t.textContent);
+        assert.match(stats, /total cost/);
+        assert.match(stats, new RegExp(String(rep.panels.length)));
+        await page.waitForTimeout(150);
+        const px = await canvasStats(page, `${ARTIFACTS}/${backend}-${name}.png`);
+        assert.ok(px.colours > 20 && px.variance > 20, `canvas not blank for ${name}: ${JSON.stringify(px)}`);
+      }
+      const r = await page.evaluate(() => window.paneling.renderer());
+      assert.equal(r.backend, backend);
+      assert.ok(r.frames > 0);
+      assert.equal(await page.$eval('#backend', (e) => e.dataset.backend), backend);
+      assert.deepEqual(log.foreign, [], 'no request leaves the origin');
+      assert.deepEqual(bad, [], 'no failed requests');
+      assert.deepEqual(log.errors, [], 'no page errors');
+      await context.close();
+    });
+
+    test('the main thread never blocks > 100 ms during a solve', async () => {
+      const { page, context } = await fresh('example=none');
+      await page.evaluate(() => window.paneling.loadExample('library'));
+      const worst = await page.evaluate(async () => {
+        const long = [];
+        const obs = new PerformanceObserver((l) => long.push(...l.getEntries().map((e) => e.duration)));
+        obs.observe({ type: 'longtask' });
+        const t0 = performance.now();
+        await window.paneling.solve({ kink_deg: 1.5 });
+        await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 50)));
+        obs.disconnect();
+        return { max: Math.max(0, ...long), n: long.length, ms: performance.now() - t0 };
+      });
+      console.log(`# ${backend}: longest main-thread task during a library solve: ${worst.max.toFixed(0)} ms (${worst.n} long tasks, solve ${worst.ms.toFixed(0)} ms)`);
+      assert.ok(worst.max <= 100, `long task of ${worst.max} ms`);
+      await context.close();
+    });
+
+    test('a bad file shows an error naming the file; the last result stays', async () => {
+      const { page, context } = await fresh();
+      const before = await page.evaluate(() => window.paneling.report().total_cost);
+      await page.setInputFiles('#file-input', { name: 'bad.paneling.json', mimeType: 'application/json', buffer: Buffer.from('{"format": "paneling-project", "version": 1, "surface": ') });
+      await waitState(page, 'error');
+      const shown = await page.$eval('#errors', (e) => e.textContent);
+      assert.match(shown, /bad\.paneling\.json/);
+      assert.match(shown, /ends too early|EOF/i);
+      // Through the API: the promise rejects with the message shown.
+      const msg = await page.evaluate(async () => {
+        const f = new File(['v 0 0 0\n'], 'one.obj');
+        try { await window.paneling.loadFiles([f]); return null; } catch (e) { return e.message; }
+      });
+      assert.ok(msg && msg.includes('one.obj'), msg);
+      assert.ok((await page.$eval('#errors', (e) => e.textContent)).includes(msg));
+      assert.equal(await page.evaluate(() => window.paneling.report().total_cost), before, 'previous result kept');
+      await context.close();
+    });
+
+    test('cancel stops a running solve and keeps the last result; the respawned worker solves again', async () => {
+      const { page, context } = await fresh();
+      const before = await page.evaluate(() => window.paneling.report());
+      const r = await page.evaluate(async () => {
+        const p = window.paneling.solve({ kink_deg: 3.3 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
+        const during = document.getElementById('status').dataset.state;
+        window.paneling.cancel();
+        return { outcome: await p, during, after: document.getElementById('status').dataset.state };
+      });
+      assert.equal(r.during, 'solving');
+      assert.match(r.outcome, /^rejected: cancelled/);
+      assert.equal(r.after, 'done');
+      const kept = await page.evaluate(() => window.paneling.report());
+      assert.equal(kept.total_cost, before.total_cost);
+      assert.equal(kept.thresholds.kink_deg, before.thresholds.kink_deg);
+      const px = await canvasStats(page);
+      assert.ok(px.variance > 20, 'the last result is still drawn');
+      const s = await page.evaluate(() => window.paneling.solve({ kink_deg: 2 }));
+      assert.ok(s.total_cost > 0);
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 2);
+      await context.close();
+    });
+
+    test('a worker panic is shown and the worker respawned', async () => {
+      const { page, context } = await fresh();
+      const msg = await page.evaluate(() => window.paneling._debugPanic().then(() => null, (e) => e.message));
+      assert.match(msg, /crashed/);
+      assert.match(await page.$eval('#errors', (e) => e.textContent), /crashed/);
+      assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'error');
+      const s = await page.evaluate(() => window.paneling.solve({}));
+      assert.ok(s.total_cost > 0, 'solves again after the respawn');
+      await context.close();
+    });
+
+    test('a sweep runs in parallel workers and yields a clickable plot', async () => {
+      const { page, context } = await fresh();
+      const pts = await page.evaluate(() => window.paneling.sweep({ from: 0.5, to: 4, steps: 4 }));
+      assert.equal(pts.length, 4);
+      for (const p of pts) assert.ok(p.total_cost > 0);
+      assert.equal(await page.$$eval('#sweep-plot circle.pt', (c) => c.length), 4);
+      // Points may overlap (same cost and kink): dispatch the click on the one wanted.
+      await page.dispatchEvent('#sweep-plot circle.pt[data-kink="4"]', 'click');
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 4);
+      assert.match(await page.$eval('#status-text', (e) => e.textContent), /sweep point/);
+      await page.screenshot({ path: `${ARTIFACTS}/${backend}-sweep.png` });
+      await context.close();
+    });
+
+    test('every export downloads and parses', async () => {
+      const { page, context } = await fresh();
+      const rep = await page.evaluate(() => window.paneling.report());
+      const n = rep.panels.length;
+      const get = async (fmt) => {
+        const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-export="${fmt}"]`)]);
+        const file = `${ARTIFACTS}/${backend}-${dl.suggestedFilename()}`;
+        await dl.saveAs(file);
+        return { name: dl.suggestedFilename(), bytes: fs.readFileSync(file) };
+      };
+      const r = JSON.parse((await get('report-json')).bytes.toString());
+      assert.equal(r.format, 'paneling-report');
+      assert.equal(r.panels.length, n);
+      const csv = (await get('schedule-csv')).bytes.toString().trim().split('\n');
+      assert.equal(csv[0], 'panel_id,segment,mold_id,type,area_m2,max_divergence_mm,max_kink_deg,max_deviation_mm,centroid_x,centroid_y,centroid_z,cost');
+      assert.equal(csv.length, n + 1);
+      let costSum = 0;
+      for (const row of csv.slice(1)) {
+        const f = row.split(',');
+        assert.equal(f.length, 12);
+        for (const k of [0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 11]) assert.ok(Number.isFinite(Number(f[k])), row);
+        costSum += Number(f[11]);
+      }
+      assert.ok(Math.abs(costSum - r.total_cost) < 1e-6 * Math.max(1, r.total_cost), 'cost column sums to total_cost');
+      const obj = (await get('panels-obj')).bytes.toString().split('\n');
+      assert.equal(obj.filter((l) => l.startsWith('o panel_')).length, n);
+      assert.equal(obj.filter((l) => l.startsWith('# mold ')).length, n);
+      const nv = obj.filter((l) => l.startsWith('v ')).length;
+      for (const l of obj.filter((l) => l.startsWith('f '))) for (const i of l.split(' ').slice(1)) assert.ok(i >= 1 && i <= nv, l);
+      const glb = (await get('glb')).bytes;
+      assert.equal(glb.subarray(0, 4).toString(), 'glTF');
+      assert.equal(glb.readUInt32LE(4), 2);
+      assert.equal(glb.readUInt32LE(8), glb.length);
+      const jl = glb.readUInt32LE(12);
+      const gltf = JSON.parse(glb.subarray(20, 20 + jl).toString());
+      assert.equal(gltf.meshes.length, n);
+      const png = (await get('png')).bytes;
+      assert.deepEqual([...png.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+      assert.ok(png.length > 2000);
+      const proj = await get('project-json');
+      const pj = JSON.parse(proj.bytes.toString());
+      assert.equal(pj.format, 'paneling-project');
+      // Round trip: the exported project loads back and solves to the same cost.
+      const again = await page.evaluate(async ({ text, name }) => {
+        await window.paneling.loadFiles([new File([text], name)]);
+        return (await window.paneling.solve({})).total_cost;
+      }, { text: proj.bytes.toString(), name: proj.name });
+      assert.ok(Math.abs(again - r.total_cost) < 1e-9 * Math.max(1, r.total_cost), `${again} vs ${r.total_cost}`);
+      await context.close();
+    });
+
+    test('colour modes, legend with units, panel picking', async () => {
+      const { page, context } = await fresh();
+      const base = await canvasStats(page);
+      await page.selectOption('#color-mode', 'divergence');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /divergence.*mm/s);
+      await page.selectOption('#color-mode', 'kink');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /kink.*°/s);
+      await page.selectOption('#color-mode', 'zebra');
+      await page.waitForTimeout(100);
+      const zebra = await canvasStats(page, `${ARTIFACTS}/${backend}-zebra.png`);
+      assert.ok(Math.abs(zebra.mean - base.mean) > 1 || Math.abs(zebra.variance - base.variance) > 50, 'zebra changes the picture');
+      await page.selectOption('#color-mode', 'mold');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /reuse/);
+      await page.check('#show-ghost');
+      const box = await page.$eval('#canvas', (c) => { const r = c.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
+      let hit = false;
+      for (let i = 0; i < 25 && !hit; i++) {
+        const x = box.x + box.w * (0.3 + 0.1 * (i % 5)), y = box.y + box.h * (0.3 + 0.1 * Math.floor(i / 5));
+        await page.mouse.click(x, y);
+        hit = await page.$eval('#panel-info', (e) => !e.hidden);
+      }
+      assert.ok(hit, 'clicking the model shows a panel');
+      const info = await page.$eval('#panel-info', (e) => e.textContent);
+      for (const k of ['type', 'mold id', 'reuse count', 'max divergence', 'max kink', 'cost']) assert.ok(info.includes(k), `${k} in ${info}`);
+      // Orbit and zoom redraw.
+      const f0 = (await page.evaluate(() => window.paneling.renderer())).frames;
+      await page.mouse.move(box.x + box.w / 2, box.y + box.h / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.w / 2 + 80, box.y + box.h / 2 + 20, { steps: 4 });
+      await page.mouse.up();
+      await page.mouse.wheel(0, 200);
+      await page.waitForTimeout(100);
+      assert.ok((await page.evaluate(() => window.paneling.renderer())).frames > f0);
+      await context.close();
+    });
+
+    test('the session is autosaved and restored on reload', async () => {
+      const { page, context } = await fresh();
+      await page.evaluate(() => window.paneling.solve({ kink_deg: 2.5, costs: 'metal' }));
+      await page.selectOption('#color-mode', 'kink');
+      await page.waitForTimeout(600);
+      await page.reload();
+      await waitState(page, 'done');
+      assert.match(await page.$eval('#status-text', (e) => e.textContent), /restored/);
+      const r = await page.evaluate(() => window.paneling.report());
+      assert.equal(r.thresholds.kink_deg, 2.5);
+      assert.equal(r.cost_table.name, 'metal');
+      assert.equal(await page.$eval('#kink', (e) => Number(e.value)), 2.5);
+      assert.equal(await page.$eval('#color-mode', (e) => e.value), 'kink');
+      assert.equal(await page.$eval('#cost-preset', (e) => e.value), 'metal');
+      // The restored input is re-fed to the fresh worker on the next solve.
+      const s = await page.evaluate(() => window.paneling.solve({ kink_deg: 1 }));
+      assert.ok(s.total_cost > 0);
+      await context.close();
+    });
+
+    test('time to first paneling on screen (facade, median of 5)', async () => {
+      const times = [];
+      for (let i = 0; i < 5; i++) {
+        const { page, context } = await openPage(browser, srv, backend);
+        await waitState(page, 'done');
+        await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null);
+        times.push(await page.evaluate(() => window.paneling.metrics().firstPaneling));
+        await context.close();
+      }
+      console.log(`# ${backend}: time to first paneling (facade): median ${median(times).toFixed(0)} ms over 5 loads [${times.map((t) => t.toFixed(0)).join(', ')}]`);
+      fs.writeFileSync(`${ARTIFACTS}/first-paneling-${backend}.json`, JSON.stringify({ backend, times, median: median(times) }));
+      assert.ok(median(times) < 60000);
+    });
+  });
+}
