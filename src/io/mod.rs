@@ -2,5 +2,11 @@
 //! the exports (panels OBJ, schedule CSV, GLB).
 
 pub mod error;
+pub mod export;
+pub mod mesh_file;
+pub mod obj;
+pub mod ply;
 pub mod project;
 pub mod report;
+pub mod report_build;
+pub mod stl;
