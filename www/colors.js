@@ -1,5 +1,5 @@
 // Colours shared by the legend, the colour bar and the renderer (display sRGB values, 0..1).
-// TYPE_COLORS matches src/web/exports.rs; HEAT_STOPS matches heat() in shaders/panels.wgsl.
+// HEAT_STOPS matches heat() in shaders/panels.wgsl.
 
 export const TYPE_COLORS = {
   plane: [0.62, 0.71, 0.80],

@@ -2,20 +2,25 @@
 //! arrays that cross to the page as transferable typed arrays (never JSON).
 //!
 //! Positions are relative to the model centre (so `f32` keeps millimetre precision on
-//! buildings far from the origin); the centre itself goes as `f64`. Per-vertex scalar fields
-//! for the heat maps are interpolated (inverse-distance weights) from the seam samples of the
-//! vertex's own panel — divergence and kink from the report's seam points and the panel
-//! normals, importance from the per-sample kink limits — except deviation, which is measured
-//! at every vertex against the reference surface.
+//! buildings far from the origin); the centre itself goes as `f64`. Divergence and kink per
+//! seam sample are recomputed from the report the way `paneling check` does (mold equations,
+//! normals oriented to the segment's side of F). Per-vertex scalar fields for the heat maps are
+//! interpolated (inverse-distance weights) from the seam samples of the vertex's own panel —
+//! importance from the per-sample kink limits — except deviation, which is measured at every
+//! vertex against the reference surface.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
-use parry3d_f64::math::Vector;
-use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::TriMesh;
 use wasm_bindgen::JsValue;
 
-use super::worker::{PanelMesh, Solution};
+use crate::geom::sampling::normal_on_side;
+use crate::io::report::Report;
+use crate::molds::{MoldType, Shape};
+use crate::problem::Problem;
+use crate::quality::metrics::angle_deg;
+
+use crate::io::export::PanelMesh;
+use crate::solve::Solution;
 use crate::io::project::Project;
 
 /// Everything the renderer draws, flat.
@@ -46,15 +51,6 @@ pub struct RenderGeometry {
     pub surface_indices: Vec<u32>,
 }
 
-/// Millimetres per model unit.
-pub fn mm_per_unit(units: &str) -> f64 {
-    match units {
-        "mm" => 1.0,
-        "cm" => 10.0,
-        _ => 1000.0,
-    }
-}
-
 fn vertex_normals(pos: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
     let mut n = vec![DVec3::ZERO; pos.len()];
     for t in tris {
@@ -67,15 +63,31 @@ fn vertex_normals(pos: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
     n.iter().map(|v| v.normalize_or_zero()).collect()
 }
 
-fn nearest(pos: &[DVec3], p: DVec3) -> usize {
-    let mut best = (f64::INFINITY, 0);
-    for (i, q) in pos.iter().enumerate() {
-        let d = q.distance_squared(p);
-        if d < best.0 {
-            best = (d, i);
+/// The unit normal of panel `i` at its point `p`, oriented to its segment's side of F (as
+/// `quality::check` computes it): the mold's normal for analytic panels, F's smooth normal for
+/// custom ones.
+fn panel_normal(problem: &Problem, report: &Report, shapes: &[Option<Shape>], i: usize, p: DVec3) -> DVec3 {
+    let rp = &report.panels[i];
+    let centre = problem.segments.get(rp.segment).map_or(p, |s| s.fan.centre);
+    match shapes.get(rp.mold).and_then(|s| s.as_ref()) {
+        Some(s) if s.kind != MoldType::Custom => {
+            let r = DMat3::from_cols_array_2d(&rp.rotation).transpose();
+            let (_, n) = s.project(r.transpose() * (p - DVec3::from_array(rp.translation)));
+            let nw = r * n;
+            let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
+            if nw.dot(front) < 0.0 { -nw } else { nw }
         }
+        _ => normal_on_side(&problem.surface, problem.surface.closest(p).point, centre),
     }
-    best.1
+}
+
+/// Each mold's shape from the report (None where the type or a parameter is unknown).
+fn shapes(report: &Report) -> Vec<Option<Shape>> {
+    report.molds.iter().map(|m| {
+        let kind = MoldType::from_name(&m.kind)?;
+        let params: Option<Vec<f64>> = kind.param_names().iter().map(|n| m.params.get(*n).copied()).collect();
+        Some(Shape { kind, params: params? })
+    }).collect()
 }
 
 fn push3(v: &mut Vec<f32>, p: DVec3) {
@@ -103,10 +115,11 @@ fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) ->
     if w > 0.0 { (s / w) as f32 } else { 0.0 }
 }
 
-/// Builds the render geometry of `sol` (panels over `project`'s surface).
-pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderGeometry {
+/// Builds the render geometry of `sol`, solved from `problem` (built from `project`).
+pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeometry {
     let report = &sol.report;
-    let mm = mm_per_unit(&project.units);
+    let panels: &[PanelMesh] = &sol.panel_meshes;
+    let mm = problem.mm();
     let surf = project.surface_vertices();
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for p in surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())) {
@@ -120,6 +133,7 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
     let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
 
     let normals: Vec<Vec<DVec3>> = panels.iter().map(|m| vertex_normals(&m.positions, &m.triangles)).collect();
+    let shapes = shapes(report);
     let importance = project.importance.as_ref().map(|i| (i.kink_min_deg, i.kink_max_deg));
     let mut samples: Vec<Vec<Sample>> = (0..panels.len()).map(|_| Vec::new()).collect();
     let mut any_importance = false;
@@ -128,12 +142,10 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
         for k in 0..s.curve_points.len() {
             let a = DVec3::from_array(s.points_i[k]);
             let b = DVec3::from_array(s.points_j[k]);
-            let kink = if s.sharp || pi >= panels.len() || pj >= panels.len() {
+            let kink = if s.sharp || pi >= report.panels.len() || pj >= report.panels.len() {
                 None
             } else {
-                let na = normals[pi][nearest(&panels[pi].positions, a)];
-                let nb = normals[pj][nearest(&panels[pj].positions, b)];
-                Some(na.dot(nb).abs().min(1.0).acos().to_degrees())
+                Some(angle_deg(panel_normal(problem, report, &shapes, pi, a), panel_normal(problem, report, &shapes, pj, b)))
             };
             let imp = match (importance, s.kink_limit_deg.as_ref().and_then(|l| l.get(k))) {
                 (Some((lo, hi)), Some(lim)) if hi > lo => {
@@ -143,22 +155,17 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
                 _ => 0.0,
             };
             let at = DVec3::from_array(s.curve_points[k]);
-            g.sample_divergence.push((a.distance(b) * mm) as f32);
+            g.sample_divergence.push((a.distance(b) / mm) as f32);
             if let Some(kk) = kink {
                 g.sample_kink.push(kk as f32);
             }
             for p in [pi, pj] {
                 if p < samples.len() {
-                    samples[p].push(Sample { at, divergence: a.distance(b) * mm, kink, importance: imp });
+                    samples[p].push(Sample { at, divergence: a.distance(b) / mm, kink, importance: imp });
                 }
             }
         }
     }
-    let tri = TriMesh::new(
-        surf.iter().map(|v| Vector::new(v.x, v.y, v.z)).collect(),
-        project.surface.triangles.clone(),
-    )
-    .ok();
     let (mut div, mut kink, mut dev, mut imp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (pid, m) in panels.iter().enumerate() {
         let base = (g.positions.len() / 3) as u32;
@@ -169,8 +176,7 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
             div.push(idw(&own, *v, |s| Some(s.divergence)));
             kink.push(idw(&own, *v, |s| s.kink));
             imp.push(idw(&own, *v, |s| Some(s.importance)));
-            let d = tri.as_ref().map_or(0.0, |t| t.distance_to_local_point(Vector::new(v.x, v.y, v.z), false).abs());
-            dev.push((d * mm) as f32);
+            dev.push((problem.surface.distance(*v) / mm) as f32);
         }
         for t in &m.triangles {
             g.indices.extend(t.iter().map(|i| base + i));
@@ -185,30 +191,45 @@ pub fn build(project: &Project, panels: &[PanelMesh], sol: &Solution) -> RenderG
             g.seam_sharp.push(s.sharp as u8);
         }
     }
-    let (sp, sn) = surface_arrays(project, c);
-    g.surface_positions = sp;
-    g.surface_normals = sn;
-    g.surface_indices = project.surface.triangles.iter().flatten().copied().collect();
+    g.set_surface(project, c);
     g
 }
 
-/// The reference surface relative to `c`: positions and smooth normals.
-pub fn surface_arrays(project: &Project, c: DVec3) -> (Vec<f32>, Vec<f32>) {
+/// The loaded surface alone (shown before the first solve), centred on its bounding box.
+pub fn surface_only(project: &Project) -> RenderGeometry {
     let surf = project.surface_vertices();
-    let n = vertex_normals(&surf, &project.surface.triangles);
-    let (mut p, mut q) = (Vec::with_capacity(surf.len() * 3), Vec::with_capacity(surf.len() * 3));
-    for (v, nv) in surf.iter().zip(&n) {
-        push3(&mut p, *v - c);
-        push3(&mut q, *nv);
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in &surf {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
     }
-    (p, q)
+    if !lo.is_finite() {
+        (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
+    }
+    let c = (lo + hi) * 0.5;
+    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+    g.fields = vec![("divergence", vec![]), ("kink", vec![]), ("deviation", vec![]), ("importance", vec![])];
+    g.set_surface(project, c);
+    g
 }
+
 
 fn set(o: &Object, k: &str, v: &JsValue) {
     Reflect::set(o, &JsValue::from_str(k), v).expect("set on a plain object");
 }
 
 impl RenderGeometry {
+    /// The reference surface relative to `c`: positions, vertex normals, indices.
+    fn set_surface(&mut self, project: &Project, c: DVec3) {
+        let surf = project.surface_vertices();
+        let n = vertex_normals(&surf, &project.surface.triangles);
+        for (v, nv) in surf.iter().zip(&n) {
+            push3(&mut self.surface_positions, *v - c);
+            push3(&mut self.surface_normals, *nv);
+        }
+        self.surface_indices = project.surface.triangles.iter().flatten().copied().collect();
+    }
+
     /// A plain JS object of typed arrays (their buffers are the transfer list).
     pub fn to_js(&self) -> Object {
         let o = Object::new();

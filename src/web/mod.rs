@@ -14,8 +14,6 @@ use std::cell::RefCell;
 use wasm_bindgen::prelude::*;
 
 #[cfg(not(feature = "viewer"))]
-pub mod exports;
-#[cfg(not(feature = "viewer"))]
 pub mod geometry;
 #[cfg(not(feature = "viewer"))]
 pub mod worker;

@@ -2,6 +2,8 @@
 //! solution. `www/worker.js` drives it from the message protocol; every error comes back as a
 //! JS `Error` whose message names the file and the reason.
 
+use std::collections::BTreeMap;
+
 use js_sys::{Function, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -10,10 +12,11 @@ use super::geometry;
 use crate::cost::CostSpec;
 use crate::io::project::Project;
 
-// TEMPORARY: the stand-in solver until main's solve/datasets land (see temp_solver.rs).
-#[path = "temp_solver.rs"]
-mod api;
-pub use api::{PanelMesh, Solution};
+use crate::io::export::{panels_glb, panels_obj, schedule_csv};
+use crate::io::mesh_file::parse_mesh;
+use crate::clock::Stopwatch;
+use crate::problem::Problem;
+use crate::solve::{self as api, Solution};
 
 /// What the page may override when it asks for a solve (all optional).
 #[derive(Debug, Default, Deserialize)]
@@ -91,7 +94,7 @@ impl Session {
 
     /// Loads a built-in example; returns the input summary as JSON.
     pub fn load_example(&mut self, name: &str) -> Result<String, JsError> {
-        let p = api::project(name).ok_or_else(|| err(format!("unknown example {name:?} (facade, tower, library)")))?;
+        let p = crate::datasets::project(name).ok_or_else(|| err(format!("unknown example {name:?} (facade, tower, library)")))?;
         self.set(p, name, "example", format!("example {name}"), ("", ""));
         Ok(self.summary())
     }
@@ -127,11 +130,10 @@ impl Session {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
         apply(&mut p, o)?;
-        let opts = api::Options::from_project(&p).map_err(err)?;
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
-        let sol = api::solve(&p, &opts, &mut pr).map_err(err)?;
+        let (problem, sol) = solve_project(&p, &mut pr)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
-        let g = geometry::build(&p, &sol.panel_meshes, &sol);
+        let g = geometry::build(&p, &problem, &sol);
         let out = Object::new();
         Reflect::set(&out, &"report".into(), &JsValue::from_str(&serde_json::to_string(&sol.report).map_err(err)?)).ok();
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
@@ -143,8 +145,7 @@ impl Session {
     /// surfacePositions, surfaceNormals, surfaceIndices}`.
     pub fn input_geometry(&self) -> Result<Object, JsError> {
         let p = self.project.as_ref().ok_or_else(|| err("nothing loaded"))?;
-        let g = geometry::build(p, &[], &Solution { report: empty_report(), panel_meshes: vec![] });
-        Ok(g.to_js())
+        Ok(geometry::surface_only(p).to_js())
     }
 
     /// An export of the last solution: `panels-obj`, `schedule-csv`, `project-json` (the
@@ -159,12 +160,17 @@ impl Session {
         // The page may show a solution another worker found (a sweep point): solve it here too
         // (the solver is deterministic for a project and seed).
         if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-            let opts = api::Options::from_project(&p).map_err(err)?;
-            let sol = api::solve(&p, &opts, &mut Quiet).map_err(err)?;
+            let (_, sol) = solve_project(&p, &mut Quiet)?;
             self.solved = Some((p, sol));
         }
-        let (p, sol) = self.solved.as_ref().expect("solved above");
-        super::exports::export(format, p, sol).map_err(err)
+        let (_, sol) = self.solved.as_ref().expect("solved above");
+        let (r, m) = (&sol.report, &sol.panel_meshes[..]);
+        match format {
+            "panels-obj" => Ok(JsValue::from_str(&panels_obj(r, m))),
+            "schedule-csv" => Ok(JsValue::from_str(&schedule_csv(r, m))),
+            "glb" => Ok(js_sys::Uint8Array::from(&panels_glb(r, m)[..]).into()),
+            _ => Err(err(format!("unknown export format {format:?} (panels-obj, schedule-csv, glb, project-json)"))),
+        }
     }
 }
 
@@ -197,11 +203,15 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     Ok(())
 }
 
-fn empty_report() -> crate::io::report::Report {
-    serde_json::from_str(r#"{"format":"paneling-report","version":1,"units":"m","thresholds":{"kink_deg":1,"divergence_mm":1,"deviation_mm":1,"sharp_auto_deg":null},
-        "cost_table":{"name":"","mold_cost":{},"panel_cost":{}},"total_cost":0,"all_custom_cost":0,"savings":0,"valid":true,"molds":[],"panels":[],
-        "seam_samples":0,"seams":[],"interior_points":[],"summary":{"molds_by_type":{},"panels_by_type":{},"max_divergence_mm":0,"max_kink_deg":0,
-        "max_kink_sharp_deg":0,"max_deviation_mm":0,"violations":0},"seconds":{}}"#).expect("empty report parses")
+/// Builds the problem once and solves it, keeping the problem for the render geometry.
+fn solve_project(p: &Project, progress: &mut dyn api::Progress) -> Result<(Problem, Solution), JsError> {
+    let clock = Stopwatch::start();
+    let opts = api::Options::from_project(p).map_err(err)?;
+    progress.report("load", 0.0);
+    let problem = Problem::from_project(p).map_err(err)?;
+    let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
+    let sol = api::solve_problem(&problem, &opts, progress, clock, seconds).map_err(err)?;
+    Ok((problem, sol))
 }
 
 impl Session {
@@ -229,10 +239,36 @@ impl Session {
         .expect("summary serialises")
     }
 
-    /// Two meshes: parse both, pick the roles, build the project.
-    fn meshes(&mut self, files: &[(String, Vec<u8>)], surface: Option<&str>, layout: Option<&str>)
-        -> Result<String, JsError> {
-        let _ = (files, surface, layout);
-        Err(err("loading mesh files needs the mesh importers (not merged yet); drop a project JSON"))
+    /// Two meshes: parse both, pick the roles (given, or the one with more faces is the
+    /// surface), build the project.
+    fn meshes(&mut self, files: &[(String, Vec<u8>)], surface: Option<&str>, layout: Option<&str>) -> Result<String, JsError> {
+        let mut parsed = Vec::with_capacity(2);
+        for (name, bytes) in files {
+            parsed.push((name.as_str(), parse_mesh(name, bytes).map_err(err)?));
+        }
+        let find = |want: &str| parsed.iter().position(|(n, _)| *n == want);
+        let role = |want: Option<&str>, what: &str| -> Result<Option<usize>, JsError> {
+            match want {
+                None => Ok(None),
+                Some(w) => find(w).map(Some).ok_or_else(|| err(format!("the {what} {w:?} is not among the files ({})",
+                    parsed.iter().map(|p| p.0).collect::<Vec<_>>().join(", ")))),
+            }
+        };
+        let (si, how) = match (role(surface, "surface")?, role(layout, "layout")?) {
+            (Some(s), _) => (s, "as asked"),
+            (None, Some(l)) => (1 - l, "as asked"),
+            (None, None) => (if parsed[1].1.faces.len() > parsed[0].1.faces.len() { 1 } else { 0 }, "it has more faces"),
+        };
+        let li = 1 - si;
+        if si == li {
+            return Err(err("the surface and the layout must be two different files"));
+        }
+        let (sn, sm) = (&parsed[si].0, &parsed[si].1);
+        let (ln, lm) = (&parsed[li].0, &parsed[li].1);
+        let message = format!("took {sn} as the surface ({} faces, {how}) and {ln} as the layout ({} faces)", sm.faces.len(), lm.faces.len());
+        let p = Project::from_meshes(sm, lm);
+        let (sn, ln) = (sn.to_string(), ln.to_string());
+        self.set(p, &sn, "files", message, (&sn, &ln));
+        Ok(self.summary())
     }
 }

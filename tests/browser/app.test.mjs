@@ -93,6 +93,41 @@ for (const backend of BACKENDS) {
       await context.close();
     });
 
+    test('two meshes load: the one with more faces is the surface, and the page says so', async () => {
+      const { page, context } = await fresh('example=none');
+      // A flat 2 m × 2 m surface of 8 × 8 quads (as triangles) and a 2 × 2 quad layout on it.
+      const grid = (n, tri) => {
+        const v = [], f = [];
+        for (let j = 0; j <= n; j++) for (let i = 0; i <= n; i++) v.push(`v ${(2 * i) / n} ${(2 * j) / n} 0`);
+        const id = (i, j) => j * (n + 1) + i + 1;
+        for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
+          if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+          else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+        }
+        return [...v, ...f].join('\n') + '\n';
+      };
+      const r = await page.evaluate(async ({ s, l }) => {
+        const sum = await window.paneling.loadFiles([new File([l], 'layout.obj'), new File([s], 'surface.obj')]);
+        const info = document.getElementById('input-info').textContent;
+        const solved = await window.paneling.solve({});
+        return { sum, info, solved, panels: window.paneling.report().panels.length };
+      }, { s: grid(8, true), l: grid(2, false) });
+      assert.match(r.sum.message, /took surface\.obj as the surface/);
+      assert.match(r.info, /took surface\.obj as the surface/);
+      assert.equal(r.panels, 4);
+      assert.ok(r.solved.valid, 'a flat layout solves validly');
+      // Roles given explicitly win; a bad OBJ names the file and the line.
+      const bad = await page.evaluate(async () => {
+        try {
+          await window.paneling.loadFiles([new File(['v 0 0 0\nv 1 0 0\nf 1 2 9\n'], 'broken.obj'), new File(['v 0 0 0\n'], 'other.obj')]);
+          return null;
+        } catch (e) { return e.message; }
+      });
+      assert.match(bad, /broken\.obj:3/);
+      assert.ok((await page.$eval('#errors', (e) => e.textContent)).includes(bad));
+      await context.close();
+    });
+
     test('cancel stops a running solve and keeps the last result; the respawned worker solves again', async () => {
       const { page, context } = await fresh();
       const before = await page.evaluate(() => window.paneling.report());
