@@ -14,8 +14,9 @@ const app = {
   view: null,
   worker: null,
   inputSummary: null,
-  report: null,        // parsed report shown
-  shown: null,         // {reportText, geometry, ms, options} shown
+  report: null,        // the slim report shown (no seams / interior points: fast to parse)
+  shown: null,         // {reportBytes, slimText, geometry, ms, options} shown
+  fullReport: null,    // the full report of `shown`, parsed on demand
   solving: null,       // token of the running solve
   sweepWorkers: [],
   sweepPoints: [],
@@ -116,9 +117,23 @@ function summaryOf(r) {
   return { summary: r.summary, total_cost: r.total_cost, all_custom_cost: r.all_custom_cost, savings: r.savings, valid: r.valid };
 }
 
+/// A solve reply as the page keeps it.
+function resultOf(r, options) {
+  return { reportBytes: r.report, slimText: r.slim, geometry: r.geometry, ms: r.ms, options };
+}
+
+/// The full report (SPEC section 6) of what is shown; parsed on first use.
+function fullReport() {
+  if (!app.shown) return null;
+  app.fullReport ??= JSON.parse(new TextDecoder().decode(app.shown.reportBytes));
+  return app.fullReport;
+}
+
 function show(result, { fit = false } = {}) {
   app.shown = result;
-  app.report = result.report ?? JSON.parse(result.reportText);
+  app.fullReport = null;
+  app.report = result.slim ?? JSON.parse(result.slimText);
+  result.slim = app.report;
   if (app.view) {
     app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
     ui.renderLegend($('legend'), app.view);
@@ -128,7 +143,8 @@ function show(result, { fit = false } = {}) {
   ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm });
   ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
   $('panel-info').hidden = true;
-  if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = performance.now();
+  app.metrics.lastShownAt = performance.now();
+  if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = app.metrics.lastShownAt;
 }
 
 function showInput(r) {
@@ -193,7 +209,7 @@ async function solve(options = {}) {
     app.solving = null;
     const fit = app.needFit;
     app.needFit = false;
-    show({ reportText: r.report, geometry: r.geometry, ms: r.ms, options: opts }, { fit });
+    show(resultOf(r, opts), { fit });
     app.metrics.solves.push(r.ms);
     setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
     autosave();
@@ -244,7 +260,9 @@ async function sweep({ from = Number($('sweep-from').value), to = Number($('swee
       while (queue.length && app.sweepWorkers === workers) {
         const k = queue.shift();
         const r = await w.solve({ ...base, kink_deg: k });
-        app.sweepPoints.push({ kink_deg: k, report: JSON.parse(r.report), reportText: r.report, geometry: r.geometry, ms: r.ms, options: { ...base, kink_deg: k } });
+        const res = resultOf(r, { ...base, kink_deg: k });
+        const slim = JSON.parse(res.slimText);
+        app.sweepPoints.push({ kink_deg: k, ...res, slim, report: slim });
         done++;
         setStatus('solving', `sweep ${done}/${ks.length} (${n} workers)`, done / ks.length);
         redraw();
@@ -293,7 +311,7 @@ async function exportFile(format) {
     return download(`${base}.paneling.json`, data, 'application/json');
   }
   if (!app.shown) throw fail(new Error(`export ${format}: no result yet, solve first`));
-  if (format === 'report-json') return download(`${base}.report.json`, app.shown.reportText, 'application/json');
+  if (format === 'report-json') return download(`${base}.report.json`, app.shown.reportBytes, 'application/json');
   const names = { 'schedule-csv': [`${base}.schedule.csv`, 'text/csv'], 'panels-obj': [`${base}.panels.obj`, 'text/plain'], glb: [`${base}.glb`, 'model/gltf-binary'] };
   const [name, type] = names[format] ?? [];
   if (!name) throw fail(new Error(`unknown export ${format}`));
@@ -321,7 +339,7 @@ function autosave() {
       options: uiOptions(),
       mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked,
       camera: v ? v.camera() : null,
-      result: app.shown ? { reportText: app.shown.reportText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options } : null,
+      result: app.shown ? { reportBytes: app.shown.reportBytes, slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options } : null,
     }).catch((e) => console.warn('autosave failed', e));
   }, 300);
 }
@@ -456,7 +474,7 @@ window.paneling = {
   loadFiles,
   solve,
   cancel,
-  report: () => app.report,
+  report: fullReport,
   renderer: () => ({ backend: app.view?.backend ?? null, frames: app.view?.frames ?? 0 }),
   // Beyond SPEC section 7: for presentations and tests.
   sweep,

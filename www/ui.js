@@ -49,8 +49,13 @@ export function cumulativePlot(box, values, { unit, threshold }) {
   if (!v.length) { el('text', { x: W / 2, y: H / 2, 'text-anchor': 'middle', 'font-size': 11, fill: '#888' }, svg).textContent = 'no samples'; return; }
   const xmax = Math.max(v[v.length - 1], threshold ?? 0) * 1.05 || 1;
   const X = (x) => L + (x / xmax) * (W - L - R), Y = (f) => H - B - f * (H - B - T);
+  // At most ~400 steps drawn: one per quantile.
   let d = `M${X(0)},${Y(0)}`;
-  v.forEach((x, i) => { d += ` L${X(x)},${Y(i / v.length)} L${X(x)},${Y((i + 1) / v.length)}`; });
+  const step = Math.max(1, Math.floor(v.length / 400));
+  for (let i = 0; i < v.length; i += step) {
+    const j = Math.min(v.length - 1, i + step - 1);
+    d += ` L${X(v[i]).toFixed(1)},${Y(i / v.length).toFixed(1)} L${X(v[j]).toFixed(1)},${Y((j + 1) / v.length).toFixed(1)}`;
+  }
   d += ` L${X(xmax)},${Y(1)}`;
   el('path', { d, fill: 'none', stroke: '#2563eb', 'stroke-width': 1.5 }, svg);
   el('line', { x1: L, y1: Y(0), x2: W - R, y2: Y(0), stroke: '#999' }, svg);

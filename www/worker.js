@@ -3,7 +3,8 @@
 // [{name, bytes}], roles} | {id, type: 'solve', options} | {id, type: 'export', format, options}
 // | {id, type: 'debug-panic'}. Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
-// 'loaded', summary, geometry} | {id, type: 'result', report, geometry, ms} | {id, type:
+// 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), slim (JSON text of
+// the report without seams and interior points), seams, geometry, ms} | {id, type:
 // 'exported', data} | {id, type: 'error', message, panic}. Geometry arrays are transferred.
 import init, { Session, last_panic, debug_panic } from './pkg/paneling_worker.js';
 
@@ -43,7 +44,8 @@ async function handle(m) {
       const t0 = performance.now();
       const r = session.solve(JSON.stringify(m.options ?? {}), (stage, fraction) =>
         post({ type: 'progress', stage, fraction }));
-      post({ type: 'result', report: r.report, geometry: r.geometry, ms: performance.now() - t0 }, buffers(r.geometry));
+      post({ type: 'result', report: r.report, slim: r.slim, seams: r.seams, geometry: r.geometry, ms: performance.now() - t0 },
+        [r.report.buffer, ...buffers(r.geometry)]);
       break;
     }
     case 'export': {

@@ -125,7 +125,9 @@ impl Session {
     }
 
     /// Solves the loaded input with `options` (JSON of [`SolveOptions`]); `progress(stage,
-    /// fraction)` is called along the way. Returns `{report: string, geometry: {typed arrays}}`.
+    /// fraction)` is called along the way. Returns `{report: Uint8Array (the report's JSON),
+    /// slim: string (the report without seams and interior points), seams, geometry: {typed
+    /// arrays}}`.
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
@@ -135,7 +137,15 @@ impl Session {
         api::Progress::report(&mut pr, "render geometry", 0.0);
         let g = geometry::build(&p, &problem, &sol);
         let out = Object::new();
-        Reflect::set(&out, &"report".into(), &JsValue::from_str(&serde_json::to_string(&sol.report).map_err(err)?)).ok();
+        // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
+        // and a slim JSON copy without the per-sample seam points for the UI.
+        let full = serde_json::to_vec(&sol.report).map_err(err)?;
+        let mut slim = sol.report.clone();
+        slim.seams.clear();
+        slim.interior_points.clear();
+        Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
+        Reflect::set(&out, &"slim".into(), &JsValue::from_str(&serde_json::to_string(&slim).map_err(err)?)).ok();
+        Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
         self.solved = Some((p, sol));
         Ok(out)
