@@ -1,17 +1,15 @@
-// Browser tests of the page, for both backends (WebGPU with the SwiftShader flags, and WebGL2
-// forced with ?backend=webgl2): examples solve in the worker, the canvas is not blank, errors,
-// cancel, sweep, exports, autosave, panics, no foreign requests, no long main-thread tasks,
-// and the time to the first paneling on screen.
+// Browser tests of the page's features, for both backends (WebGPU with the SwiftShader flags,
+// and WebGL2 forced with ?backend=webgl2), on a small generated input that solves fast: files,
+// errors, cancel, panics, sweep, exports, colour modes and picking, autosave. The examples and
+// the timing are in examples.test.mjs and first-paneling.test.mjs.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
+import { serve, launch, openPage, openSmall, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
 
-const EXAMPLES = ['facade', 'tower', 'library'];
 const srv = await serve('/app/');
 after(() => srv.close());
 
-const median = (v) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
 
 for (const backend of BACKENDS) {
   describe(`page on ${backend}`, () => {
@@ -24,65 +22,10 @@ for (const backend of BACKENDS) {
       await waitState(o.page, 'done,error,idle');
       return o;
     }
-
-    test('loads and solves each example in the worker; stats, pixels and backend shown; no foreign requests', async () => {
-      const { page, log, context } = await fresh('example=none');
-      const bad = [];
-      page.on('response', (r) => { if (r.status() >= 400) bad.push(`${r.status()} ${r.url()}`); });
-      for (const name of EXAMPLES) {
-        const input = await page.evaluate((n) => window.paneling.loadExample(n), name);
-        assert.equal(input.name, name);
-        assert.ok(input.surface_triangles > 0 && input.layout_faces > 0, `input summary of ${name}`);
-        const s = await page.evaluate(() => window.paneling.solve({}));
-        assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done');
-        for (const k of ['summary', 'total_cost', 'all_custom_cost', 'savings', 'valid']) assert.ok(k in s, `summary has ${k}`);
-        const rep = await page.evaluate(() => window.paneling.report());
-        assert.equal(rep.format, 'paneling-report');
-        assert.ok(rep.panels.length > 0);
-        const stats = await page.$eval('#stats', (t) => t.textContent);
-        assert.match(stats, /total cost/);
-        assert.match(stats, new RegExp(String(rep.panels.length)));
-        await page.waitForTimeout(150);
-        const px = await canvasStats(page, `${ARTIFACTS}/${backend}-${name}.png`);
-        assert.ok(px.colours > 20 && px.variance > 20, `canvas not blank for ${name}: ${JSON.stringify(px)}`);
-      }
-      const r = await page.evaluate(() => window.paneling.renderer());
-      assert.equal(r.backend, backend);
-      assert.ok(r.frames > 0);
-      assert.equal(await page.$eval('#backend', (e) => e.dataset.backend), backend);
-      assert.deepEqual(log.foreign, [], 'no request leaves the origin');
-      assert.deepEqual(bad, [], 'no failed requests');
-      assert.deepEqual(log.errors, [], 'no page errors');
-      await context.close();
-    });
-
-    test('the main thread never blocks > 100 ms during a solve', async () => {
-      const { page, context } = await fresh('example=none');
-      for (const name of ['facade', 'library']) {
-        await page.evaluate((n) => window.paneling.loadExample(n), name);
-        const r = await page.evaluate(async () => {
-          const long = [];
-          const obs = new PerformanceObserver((l) => long.push(...l.getEntries().map((e) => ({ start: e.startTime, ms: e.duration }))));
-          obs.observe({ type: 'longtask' });
-          const t0 = performance.now();
-          await window.paneling.solve({ kink_deg: 1.5 });
-          const shown = window.paneling.metrics().lastShownAt;
-          // Let the first frame of the result be drawn and committed.
-          await new Promise((res) => requestAnimationFrame(() => setTimeout(res, 200)));
-          obs.disconnect();
-          const during = long.filter((e) => e.start >= t0 && e.start < shown);
-          const after = long.filter((e) => e.start >= shown);
-          return { during: Math.max(0, ...during.map((e) => e.ms)), frame: Math.max(0, ...after.map((e) => e.ms)), ms: shown - t0 };
-        });
-        console.log(`# ${backend} ${name}: solve + show ${r.ms.toFixed(0)} ms; longest main-thread task during it ${r.during.toFixed(0)} ms; ` +
-          `first result frame (browser paint/commit, SwiftShader) ${r.frame.toFixed(0)} ms`);
-        assert.ok(r.during <= 100, `long task of ${r.during} ms during the ${name} solve`);
-      }
-      await context.close();
-    });
+    const small = () => openSmall(browser, srv, backend);
 
     test('a bad file shows an error naming the file; the last result stays', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const before = await page.evaluate(() => window.paneling.report().total_cost);
       await page.setInputFiles('#file-input', { name: 'bad.paneling.json', mimeType: 'application/json', buffer: Buffer.from('{"format": "paneling-project", "version": 1, "surface": ') });
       await waitState(page, 'error');
@@ -136,7 +79,7 @@ for (const backend of BACKENDS) {
     });
 
     test('cancel stops a running solve and keeps the last result; the respawned worker solves again', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const before = await page.evaluate(() => window.paneling.report());
       const r = await page.evaluate(async () => {
         const p = window.paneling.solve({ kink_deg: 3.3 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
@@ -159,7 +102,7 @@ for (const backend of BACKENDS) {
     });
 
     test('a worker panic is shown and the worker respawned', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const msg = await page.evaluate(() => window.paneling._debugPanic().then(() => null, (e) => e.message));
       assert.match(msg, /crashed/);
       assert.match(await page.$eval('#errors', (e) => e.textContent), /crashed/);
@@ -170,7 +113,7 @@ for (const backend of BACKENDS) {
     });
 
     test('a sweep runs in parallel workers and yields a clickable plot', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const pts = await page.evaluate(() => window.paneling.sweep({ from: 0.5, to: 4, steps: 4 }));
       assert.equal(pts.length, 4);
       for (const p of pts) assert.ok(p.total_cost > 0);
@@ -184,7 +127,7 @@ for (const backend of BACKENDS) {
     });
 
     test('every export downloads and parses', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const rep = await page.evaluate(() => window.paneling.report());
       const n = rep.panels.length;
       const get = async (fmt) => {
@@ -235,7 +178,7 @@ for (const backend of BACKENDS) {
     });
 
     test('colour modes, legend with units, panel picking', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       const base = await canvasStats(page);
       await page.selectOption('#color-mode', 'divergence');
       assert.match(await page.$eval('#legend', (e) => e.textContent), /divergence.*mm/s);
@@ -271,7 +214,7 @@ for (const backend of BACKENDS) {
     });
 
     test('the session is autosaved and restored on reload', async () => {
-      const { page, context } = await fresh();
+      const { page, context } = await small();
       await page.evaluate(() => window.paneling.solve({ kink_deg: 2.5, costs: 'metal' }));
       await page.selectOption('#color-mode', 'kink');
       await page.waitForTimeout(600);
@@ -290,18 +233,5 @@ for (const backend of BACKENDS) {
       await context.close();
     });
 
-    test('time to first paneling on screen (facade, median of 5)', async () => {
-      const times = [];
-      for (let i = 0; i < 5; i++) {
-        const { page, context } = await openPage(browser, srv, backend);
-        await waitState(page, 'done');
-        await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null);
-        times.push(await page.evaluate(() => window.paneling.metrics().firstPaneling));
-        await context.close();
-      }
-      console.log(`# ${backend}: time to first paneling (facade): median ${median(times).toFixed(0)} ms over 5 loads [${times.map((t) => t.toFixed(0)).join(', ')}]`);
-      fs.writeFileSync(`${ARTIFACTS}/first-paneling-${backend}.json`, JSON.stringify({ backend, times, median: median(times) }));
-      assert.ok(median(times) < 60000);
-    });
   });
 }

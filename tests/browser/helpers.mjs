@@ -99,3 +99,33 @@ export async function canvasStats(page, file) {
     return { width: img.width, height: img.height, colours: colours.size, variance: s2 / n - mean * mean, mean };
   }, png.toString('base64'));
 }
+
+/// A small curved input that solves in well under a second: a cylindrical patch (radius 3 m,
+/// 1.2 rad × 2 m) as a triangle surface, and a `nu` × `nv` quad layout on it. OBJ text.
+export function smallInput(nu = 4, nv = 3) {
+  const obj = (n, m, tri) => {
+    const v = [], f = [];
+    for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) {
+      const a = -0.6 + (1.2 * i) / n;
+      v.push(`v ${(3 * Math.sin(a)).toFixed(9)} ${((2 * j) / m).toFixed(9)} ${(3 * Math.cos(a) - 3).toFixed(9)}`);
+    }
+    const id = (i, j) => j * (n + 1) + i + 1;
+    for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
+      if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+      else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+    }
+    return `${v.join('\n')}\n${f.join('\n')}\n`;
+  };
+  return { surface: obj(48, 32, true), layout: obj(nu, nv, false) };
+}
+
+/// Opens the page without an example and loads + solves the small input; returns the page.
+export async function openSmall(browser, srv, backend) {
+  const o = await openPage(browser, srv, backend, 'example=none');
+  await waitState(o.page, 'idle,done');
+  await o.page.evaluate(async ({ surface, layout }) => {
+    await window.paneling.loadFiles([new File([surface], 'patch.obj'), new File([layout], 'patch-layout.obj')]);
+    await window.paneling.solve({});
+  }, smallInput());
+  return o;
+}

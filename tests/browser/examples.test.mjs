@@ -1,0 +1,95 @@
+// The built-in examples on both backends: each loads and solves in the worker with the main
+// thread free (long-task observer), the stats are shown, the canvas is not blank, the backend
+// is reported, a cancel in the middle of a real solve keeps the last result, and no request
+// leaves the origin.
+import { test, describe, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
+
+const EXAMPLES = (process.env.PANELING_EXAMPLES ?? 'facade,tower,library').split(',');
+const srv = await serve('/app/');
+after(() => srv.close());
+
+/// Solves with a long-task observer on; returns the longest task while the solve ran (until
+/// the result was shown) and the longest one after (the browser drawing the first frame).
+function observedSolve(page, options) {
+  return page.evaluate(async (o) => {
+    const long = [];
+    const obs = new PerformanceObserver((l) => long.push(...l.getEntries().map((e) => ({ start: e.startTime, ms: e.duration }))));
+    obs.observe({ type: 'longtask' });
+    const t0 = performance.now();
+    const summary = await window.paneling.solve(o);
+    const shown = window.paneling.metrics().lastShownAt;
+    await new Promise((res) => requestAnimationFrame(() => setTimeout(res, 200)));
+    obs.disconnect();
+    const max = (l) => Math.max(0, ...l.map((e) => e.ms));
+    return { summary, ms: shown - t0, during: max(long.filter((e) => e.start >= t0 && e.start < shown)), frame: max(long.filter((e) => e.start >= shown)) };
+  }, options);
+}
+
+for (const backend of BACKENDS) {
+  describe(`examples on ${backend}`, () => {
+    let browser;
+    before(async () => { browser = await launch(backend); });
+    after(async () => { await browser?.close(); });
+
+    test('each example loads and solves in the worker without blocking the page; cancel keeps the result', async () => {
+      const { page, log, context } = await openPage(browser, srv, backend, 'example=none');
+      await waitState(page, 'idle');
+      const failed = [];
+      page.on('response', (r) => { if (r.status() >= 400) failed.push(`${r.status()} ${r.url()}`); });
+      for (const name of EXAMPLES) {
+        const input = await page.evaluate((n) => window.paneling.loadExample(n), name);
+        assert.equal(input.name, name);
+        assert.ok(input.surface_triangles > 0 && input.layout_faces > 0, `input summary of ${name}`);
+        const r = await observedSolve(page, {});
+        console.log(`# ${backend} ${name}: solved in ${(r.ms / 1000).toFixed(1)} s, cost ${r.summary.total_cost.toFixed(1)}, valid ${r.summary.valid}; ` +
+          `longest main-thread task during the solve ${r.during.toFixed(0)} ms; first frame after it (browser paint/commit) ${r.frame.toFixed(0)} ms`);
+        assert.ok(r.during <= 100, `a ${r.during} ms long task during the ${name} solve`);
+        for (const k of ['summary', 'total_cost', 'all_custom_cost', 'savings', 'valid']) assert.ok(k in r.summary, `summary has ${k}`);
+        assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done');
+        const rep = await page.evaluate(() => window.paneling.report());
+        assert.equal(rep.format, 'paneling-report');
+        assert.equal(rep.panels.length, input.layout_faces);
+        assert.equal(rep.total_cost, r.summary.total_cost);
+        const stats = await page.$eval('#stats', (t) => t.textContent);
+        assert.match(stats, /total cost/);
+        assert.ok(stats.includes(rep.total_cost.toFixed(2)), 'the stats show the total cost');
+        const px = await canvasStats(page, `${ARTIFACTS}/${backend}-${name}.png`);
+        assert.ok(px.colours > 20 && px.variance > 20, `canvas not blank for ${name}: ${JSON.stringify(px)}`);
+        await page.screenshot({ path: `${ARTIFACTS}/${backend}-${name}-page.png` });
+
+        if (name === EXAMPLES[0]) {
+          // Cancel a real solve once it has reported progress: the previous result stays.
+          const c = await page.evaluate(async () => {
+            const before = window.paneling.report().total_cost;
+            let progressed;
+            const seen = new Promise((res) => { progressed = res; });
+            const obs = new MutationObserver(() => { if (Number(document.getElementById('status-progress').value) > 0) progressed(); });
+            obs.observe(document.getElementById('status'), { subtree: true, attributes: true, childList: true, characterData: true });
+            const p = window.paneling.solve({ kink_deg: 2.7 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
+            await Promise.race([seen, new Promise((res) => setTimeout(res, 5000))]);
+            obs.disconnect();
+            const during = document.getElementById('status').dataset.state;
+            window.paneling.cancel();
+            return { outcome: await p, during, after: document.getElementById('status').dataset.state, before, kept: window.paneling.report().total_cost };
+          });
+          assert.equal(c.during, 'solving');
+          assert.match(c.outcome, /^rejected: cancelled/);
+          assert.equal(c.after, 'done');
+          assert.equal(c.kept, c.before, 'the last result stays');
+          const px2 = await canvasStats(page);
+          assert.ok(px2.variance > 20, 'the last result is still drawn');
+        }
+      }
+      const rr = await page.evaluate(() => window.paneling.renderer());
+      assert.equal(rr.backend, backend);
+      assert.ok(rr.frames > 0);
+      assert.equal(await page.$eval('#backend', (e) => e.dataset.backend), backend);
+      assert.deepEqual(log.foreign, [], 'no request leaves the origin');
+      assert.deepEqual(failed, [], 'no failed requests');
+      assert.deepEqual(log.errors, [], 'no page errors');
+      await context.close();
+    });
+  });
+}
