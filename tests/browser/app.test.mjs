@@ -78,6 +78,41 @@ for (const backend of BACKENDS) {
       await context.close();
     });
 
+    test('controls re-solve: slider release, cost table edit, mold-type toggle; files dropped on the page load', async () => {
+      const { page, context } = await small();
+      const resolved = () => waitState(page, 'done');
+      // A slider solves when released (the change event), not while dragging (input events).
+      await page.$eval('#kink', (e) => { e.value = '2.5'; e.dispatchEvent(new Event('input', { bubbles: true })); });
+      assert.equal(await page.$eval('#kink-out', (e) => e.textContent), '2.5 °');
+      assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done', 'no solve while dragging');
+      await page.$eval('#kink', (e) => e.dispatchEvent(new Event('change', { bubbles: true })));
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.kink_deg === 2.5);
+      await resolved();
+      // Editing the cost table switches to a custom table and re-solves with it.
+      await page.fill('#cost-table input[data-kind="mold_cost"][data-type="cylinder"]', '7.5');
+      await page.$eval('#cost-table input[data-kind="mold_cost"][data-type="cylinder"]', (e) => e.dispatchEvent(new Event('change', { bubbles: true })));
+      await page.waitForFunction(() => window.paneling.report()?.cost_table.mold_cost.cylinder === 7.5);
+      await resolved();
+      assert.equal(await page.$eval('#cost-preset', (e) => e.value), 'custom');
+      // Turning cylinders off: no cylinder molds in the next result.
+      await page.uncheck('#types input[value="cylinder"]');
+      await page.waitForFunction(() => { const r = window.paneling.report(); return r && !r.molds.some((m) => m.type === 'cylinder'); });
+      await resolved();
+      // Two meshes dropped on the page load (the page says which is the surface) and solve.
+      const msg = await page.evaluate(async ({ surface, layout }) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([layout], 'drop-layout.obj'));
+        dt.items.add(new File([surface], 'drop-surface.obj'));
+        document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+        await new Promise((r) => setTimeout(r, 50));
+        return null;
+      }, (await import('./helpers.mjs')).smallInput(3, 2));
+      assert.equal(msg, null);
+      await page.waitForFunction(() => window.paneling.report()?.panels.length === 6);
+      assert.match(await page.$eval('#input-info', (e) => e.textContent), /took drop-surface\.obj as the surface/);
+      await context.close();
+    });
+
     test('cancel stops a running solve and keeps the last result; the respawned worker solves again', async () => {
       const { page, context } = await small();
       const before = await page.evaluate(() => window.paneling.report());

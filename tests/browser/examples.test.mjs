@@ -14,6 +14,8 @@ after(() => srv.close());
 /// the result was shown) and the longest one after (the browser drawing the first frame).
 function observedSolve(page, options) {
   return page.evaluate(async (o) => {
+    // Let the frames of the load (the surface alone) be drawn first: they are not the solve.
+    await new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500)));
     const long = [];
     const obs = new PerformanceObserver((l) => long.push(...l.getEntries().map((e) => ({ start: e.startTime, ms: e.duration }))));
     obs.observe({ type: 'longtask' });
