@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the static site into dist/: two wasm builds of the crate (worker: solver only; page:
-# renderer with wgpu), each through wasm-bindgen --target web, optionally shrunk with binaryen's
-# wasm-opt from node_modules (set PANELING_NO_WASM_OPT=1 to skip), plus www/. The WGSL shaders
+# renderer with wgpu), each through wasm-bindgen --target web, optionally optimised with
+# binaryen's wasm-opt from node_modules (never Debian's; set PANELING_NO_WASM_OPT=1 to skip),
+# plus www/. The WGSL shaders
 # are embedded in the page wasm (include_str!), so shaders/ is not copied.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,11 +31,13 @@ OPT=node_modules/.bin/wasm-opt
 if [ -x "$OPT" ] && [ "${PANELING_NO_WASM_OPT:-0}" != 1 ]; then
   for f in "$OUT"/pkg/*_bg.wasm; do
     t0=$SECONDS
+    # The page's renderer is optimised for size, the worker's solver for speed.
+    level=-Oz; case "$f" in *worker*) level=-O3 ;; esac
     # The features rustc enables by default for wasm32 (wasm-bindgen strips the features section).
-    "$OPT" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    "$OPT" $level --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
       --enable-mutable-globals --enable-reference-types --enable-multivalue -o "$f.opt" "$f"
     mv "$f.opt" "$f"
-    echo "[build] wasm-opt -Oz $(basename "$f") in $((SECONDS - t0)) s" >&2
+    echo "[build] wasm-opt $level $(basename "$f") in $((SECONDS - t0)) s" >&2
   done
 else
   echo "[build] wasm-opt skipped (${OPT} missing or PANELING_NO_WASM_OPT=1)" >&2
