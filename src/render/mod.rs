@@ -139,6 +139,10 @@ impl Renderer {
             })
             .await
             .map_err(|e| format!("cannot open the {backend} device: {e}"))?;
+        // wgpu's default handler panics; a rendering glitch must not take the page down.
+        device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+            web_sys::console::error_1(&format!("wgpu: {e}").into());
+        }));
         let caps = surface.get_capabilities(&adapter);
         let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).or(caps.formats.first().copied())
             .ok_or("the surface offers no format")?;
