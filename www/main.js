@@ -134,17 +134,20 @@ function show(result, { fit = false } = {}) {
   app.fullReport = null;
   app.report = result.slim ?? JSON.parse(result.slimText);
   result.slim = app.report;
-  if (app.view) {
-    app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
-    ui.renderLegend($('legend'), app.view);
-  }
-  ui.renderStats($('stats'), app.report, result.ms);
-  const t = app.report.thresholds;
-  ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm });
-  ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
+  // The view first; the tables and plots in the next task, so neither task runs long.
+  if (app.view) app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
   $('panel-info').hidden = true;
-  app.metrics.lastShownAt = performance.now();
-  if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = app.metrics.lastShownAt;
+  return new Promise((resolve) => setTimeout(() => {
+    resolve();
+    if (app.shown !== result) return;
+    if (app.view) ui.renderLegend($('legend'), app.view);
+    ui.renderStats($('stats'), app.report, result.ms);
+    const t = app.report.thresholds;
+    ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm });
+    ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
+    app.metrics.lastShownAt = performance.now();
+    if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = app.metrics.lastShownAt;
+  }, 0));
 }
 
 function showInput(r) {
@@ -209,7 +212,7 @@ async function solve(options = {}) {
     app.solving = null;
     const fit = app.needFit;
     app.needFit = false;
-    show(resultOf(r, opts), { fit });
+    await show(resultOf(r, opts), { fit });
     app.metrics.solves.push(r.ms);
     setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
     autosave();

@@ -45,7 +45,12 @@ export function cumulativePlot(box, values, { unit, threshold }) {
   box.innerHTML = '';
   const W = 260, H = 120, L = 34, B = 22, T = 6, R = 8;
   const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img' }, box);
-  const v = Array.from(values ?? []).filter((x) => Number.isFinite(x)).sort((a, b) => a - b);
+  // The worker sends the samples sorted; sort (typed, numeric) only when they are not.
+  let v = values instanceof Float32Array ? values : Float32Array.from(values ?? []);
+  let sorted = true;
+  for (let i = 1; i < v.length && sorted; i++) sorted = v[i - 1] <= v[i];
+  if (!sorted) v = Float32Array.from(v).sort();
+  v = v.filter((x) => Number.isFinite(x));
   if (!v.length) { el('text', { x: W / 2, y: H / 2, 'text-anchor': 'middle', 'font-size': 11, fill: '#888' }, svg).textContent = 'no samples'; return; }
   const xmax = Math.max(v[v.length - 1], threshold ?? 0) * 1.05 || 1;
   const X = (x) => L + (x / xmax) * (W - L - R), Y = (f) => H - B - f * (H - B - T);

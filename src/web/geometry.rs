@@ -42,7 +42,7 @@ pub struct RenderGeometry {
     /// Per-vertex fields: divergence (mm), kink (deg), deviation (mm), importance (0..1, empty
     /// when the project has no importance).
     pub fields: Vec<(&'static str, Vec<f32>)>,
-    /// Per seam sample (all seams in report order): divergence (mm) and kink (deg, non-sharp
+    /// Per seam sample, sorted ascending: divergence (mm, all seams) and kink (deg, non-sharp
     /// seams only), for the cumulative histograms.
     pub sample_divergence: Vec<f32>,
     pub sample_kink: Vec<f32>,
@@ -191,6 +191,9 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
             g.seam_sharp.push(s.sharp as u8);
         }
     }
+    // Sorted, so the page draws the cumulative histograms without sorting on its main thread.
+    g.sample_divergence.sort_by(f32::total_cmp);
+    g.sample_kink.sort_by(f32::total_cmp);
     g.set_surface(project, c);
     g
 }
