@@ -270,3 +270,20 @@ for (const backend of BACKENDS) {
 
   });
 }
+
+describe('without WebGPU (plain chromium)', () => {
+  test('the page falls back to WebGL2 by itself and draws', async () => {
+    const browser = await launch('auto', { plain: true });
+    try {
+      const { page, context, log } = await openSmall(browser, srv, 'auto');
+      assert.equal(await page.evaluate(() => window.paneling.renderer().backend), 'webgl2');
+      assert.equal(await page.$eval('#backend', (e) => e.textContent), 'WebGL2');
+      const px = await canvasStats(page, `${ARTIFACTS}/fallback-webgl2.png`);
+      assert.ok(px.colours > 20 && px.variance > 20, JSON.stringify(px));
+      assert.deepEqual(log.errors, []);
+      await context.close();
+    } finally {
+      await browser.close();
+    }
+  });
+});

@@ -38,11 +38,14 @@ export function serve(prefix = '/app/') {
 const BASE_ARGS = ['--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'];
 const WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader'];
 
-/// `backend` = 'webgpu' (WebGPU flags) or 'webgl2' (plain chromium; the page is opened with ?backend=webgl2).
-export function launch(backend) {
+/// Chromium with the SwiftShader WebGPU flags, for both backends: 'webgl2' pages are opened with
+/// ?backend=webgl2. (The flags also give the compositor a GPU; without them every WebGL frame is
+/// read back synchronously on the main thread, 100-200 ms per frame here.) `plain: true`
+/// launches without them: no WebGPU adapter, so the page must fall back to WebGL2 by itself.
+export function launch(backend, { plain = false } = {}) {
   return chromium.launch({
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-    args: backend === 'webgpu' ? [...BASE_ARGS, ...WEBGPU_ARGS] : BASE_ARGS,
+    args: plain ? BASE_ARGS : [...BASE_ARGS, ...WEBGPU_ARGS],
   });
 }
 
@@ -50,6 +53,7 @@ export const BACKENDS = (process.env.PANELING_BACKENDS ?? 'webgpu,webgl2').split
 
 /// Opens the app; records console errors, page errors and requests that leave the origin.
 export async function openPage(browser, srv, backend, query = '') {
+  // backend: 'webgpu' | 'webgl2' (adds ?backend=webgl2) | 'auto' (no query: the page decides).
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
   const page = await context.newPage();
   const log = { console: [], errors: [], foreign: [] };
@@ -120,8 +124,8 @@ export function smallInput(nu = 4, nv = 3) {
 }
 
 /// Opens the page without an example and loads + solves the small input; returns the page.
-export async function openSmall(browser, srv, backend) {
-  const o = await openPage(browser, srv, backend, 'example=none');
+export async function openSmall(browser, srv, backend, query = '') {
+  const o = await openPage(browser, srv, backend, `example=none${query ? `&${query}` : ''}`);
   await waitState(o.page, 'idle,done');
   await o.page.evaluate(async ({ surface, layout }) => {
     await window.paneling.loadFiles([new File([surface], 'patch.obj'), new File([layout], 'patch-layout.obj')]);
