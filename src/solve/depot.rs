@@ -30,11 +30,13 @@ pub struct DepotSettings {
     pub max_pairs: usize,
     /// Refit rounds after the first cover.
     pub refit_rounds: usize,
+    /// Threshold shares of the discrete rounds (the first, `share`, is strict).
+    pub schedule: &'static [f64],
 }
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 3.0, merge_radius: 0.3, max_pairs: 400, refit_rounds: 2 }
+        DepotSettings { share: 0.49, pair_radius: 3.0, merge_radius: 0.3, max_pairs: 400, refit_rounds: 2, schedule: &[0.49, 0.8] }
     }
 }
 
@@ -50,6 +52,8 @@ pub struct Prepared {
     pub tol: Tolerance,
     pub fits: Vec<SegmentFits>,
     pub coarse: Vec<Coarse>,
+    /// Per edge and sample, the common reference normal.
+    pub reference: Vec<Vec<DVec3>>,
 }
 
 pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Prepared, Error> {
@@ -72,13 +76,71 @@ pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn P
         }
         sum.normalize_or_zero()
     };
-    let sites = build_sites(problem, &tol, &reference);
+    let reference: Vec<Vec<DVec3>> = problem
+        .layout
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(e, edge)| (0..problem.edges[e].curve_points.len()).map(|k| if edge.is_seam() { reference(e, k) } else { DVec3::Z }).collect())
+        .collect();
+    let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
     rate_fits(problem, &mut fits, &sites, &tol);
-    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem) })
+    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference })
 }
 
-/// Runs the depot search and returns the paneling (before the guarantee step).
-pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Paneling, Error> {
+impl Prepared {
+    /// The same fits judged with another threshold share (a relaxed discrete step).
+    pub fn with_share(&self, problem: &Problem, share: f64) -> Prepared {
+        let tol = Tolerance { share, ..self.tol };
+        let mut fits = self.fits.clone();
+        let reference: Vec<Vec<DVec3>> = self.reference.clone();
+        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        rate_fits(problem, &mut fits, &sites, &tol);
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference }
+    }
+}
+
+/// Runs the depot search for each prepared threshold share (registrations are made once, with
+/// the loosest share, and re-judged for the others) and returns one paneling per share
+/// (before the continuous and guarantee steps).
+pub fn search(problem: &Problem, preps: &[&Prepared], settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Paneling>, Error> {
+    let loosest = preps.iter().copied().max_by(|a, b| a.tol.share.total_cmp(&b.tol.share)).expect("at least one share");
+    let all = candidates(problem, loosest, settings, progress)?;
+    let mut out = Vec::with_capacity(preps.len());
+    for prep in preps {
+        let mut cands: Vec<Candidate> = all
+            .iter()
+            .filter_map(|c| {
+                let covers: Vec<_> = c
+                    .covers
+                    .iter()
+                    .filter_map(|(f, m, _)| {
+                        let b = super::accept::badness(problem, *f, &prep.sites[*f], &c.shape, m, &prep.tol);
+                        (b <= 1.0).then_some((*f, *m, b))
+                    })
+                    .collect();
+                (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
+            })
+            .collect();
+        let mut assignment = cover(problem, prep, &cands);
+        for round in 0..settings.refit_rounds {
+            if progress.cancelled() {
+                return Err(Error::Cancelled);
+            }
+            progress.report("refit", 0.6 + 0.1 * round as f64 / settings.refit_rounds as f64);
+            let added = refit_round(problem, prep, settings, &mut cands, &assignment);
+            if added == 0 {
+                break;
+            }
+            assignment = cover(problem, prep, &cands);
+        }
+        out.push(to_paneling(problem, prep, &cands, &assignment));
+    }
+    Ok(out)
+}
+
+/// Candidate molds with the segments they cover at `prep`'s share.
+fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
     let mut cands: Vec<Candidate> = Vec::new();
     for (ti, &t) in prep.types.iter().enumerate() {
@@ -93,6 +155,16 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         }
         let kept = dedup_candidates(&prep.fits, ti, settings.merge_radius * delta);
         let n = kept.len();
+        let mut covered = vec![false; prep.fits.len()];
+        let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+            for (f, _, _) in &covers {
+                covered[*f] = true;
+            }
+            if !covers.is_empty() {
+                cands.push(Candidate { shape, type_index: ti, sig, covers });
+            }
+        };
         for (k, (_, shape, sig)) in kept.into_iter().enumerate() {
             if k % 8 == 0 {
                 if progress.cancelled() {
@@ -100,25 +172,18 @@ pub fn search(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 }
                 progress.report("register", 0.4 + 0.3 * (ti as f64 + k as f64 / n.max(1) as f64) / prep.types.len() as f64);
             }
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
-            if !covers.is_empty() {
-                cands.push(Candidate { shape, type_index: ti, sig, covers });
+            add(shape, sig, &mut cands, &mut covered);
+        }
+        // A segment whose own fit is acceptable but that no kept candidate covers (it was
+        // merged into a neighbour in signature space that does not fit it) gets its own.
+        for f in 0..prep.fits.len() {
+            if !covered[f] && prep.fits[f].bad[ti] <= 1.0 {
+                let fit = prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
+                add(fit.shape.clone(), prep.fits[f].sigs[ti], &mut cands, &mut covered);
             }
         }
     }
-    let mut assignment = cover(problem, prep, &cands);
-    for round in 0..settings.refit_rounds {
-        if progress.cancelled() {
-            return Err(Error::Cancelled);
-        }
-        progress.report("refit", 0.7 + 0.2 * round as f64 / settings.refit_rounds as f64);
-        let added = refit_round(problem, prep, settings, &mut cands, &assignment);
-        if added == 0 {
-            break;
-        }
-        assignment = cover(problem, prep, &cands);
-    }
-    Ok(to_paneling(problem, prep, &cands, &assignment))
+    Ok(cands)
 }
 
 fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment {
@@ -141,11 +206,26 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
             groups[o.candidate].push((s, o.motion));
         }
     }
-    let mut added = 0;
-    for (c, group) in groups.iter().enumerate() {
-        if group.len() < 2 || cands[c].shape.kind == MoldType::Plane {
-            continue;
+    // Refit each group over itself, and each pair of nearby groups of one type over their union
+    // (a merge: two molds replaced by one if the union still fits).
+    let open: Vec<usize> = (0..cands.len()).filter(|&c| groups[c].len() >= 1 && cands[c].shape.kind != MoldType::Plane).collect();
+    let mut trials: Vec<Vec<usize>> = open.iter().filter(|&&c| groups[c].len() >= 2).map(|&c| vec![c]).collect();
+    for (i, &a) in open.iter().enumerate() {
+        let mut partners: Vec<(f64, usize)> = open[i + 1..]
+            .iter()
+            .filter(|&&b| cands[b].type_index == cands[a].type_index)
+            .map(|&b| (crate::molds::signature_distance(&cands[a].sig, &cands[b].sig), b))
+            .filter(|(d, _)| *d <= settings.pair_radius * delta)
+            .collect();
+        partners.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for (_, b) in partners.into_iter().take(3) {
+            trials.push(vec![a, b]);
         }
+    }
+    let mut added = 0;
+    for trial in trials {
+        let c = trial[0];
+        let group: Vec<(usize, Motion)> = trial.iter().flat_map(|&t| groups[t].iter().copied()).collect();
         let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
         let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
         let Some((shape, new_motions, _, _)) = refit_shared(&cands[c].shape, &segs, &motions) else { continue };
@@ -155,7 +235,16 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let ti = cands[c].type_index;
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
-        let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        // The group itself, with the refit's motions, where the wider search missed a member.
+        for (k, (s, _)) in group.iter().enumerate() {
+            if !covers.iter().any(|(f, _, _)| f == s) {
+                let b = super::accept::badness(problem, *s, &prep.sites[*s], &shape, &new_motions[k], &prep.tol);
+                if b <= 1.0 {
+                    covers.push((*s, new_motions[k], b));
+                }
+            }
+        }
         if covers.len() >= 2 {
             cands.push(Candidate { shape, type_index: ti, sig, covers });
             added += 1;
