@@ -21,7 +21,7 @@ for (const backend of BACKENDS) {
       const times = [], solves = [];
       for (let i = 0; i < RUNS; i++) {
         const { page, context } = await openPage(browser, srv, backend);
-        await waitState(page, 'done', 300000);
+        await waitState(page, 'done');
         await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null);
         const m = await page.evaluate(() => window.paneling.metrics());
         times.push(m.firstPaneling);

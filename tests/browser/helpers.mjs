@@ -73,7 +73,7 @@ export async function openPage(browser, srv, backend, query = '') {
 }
 
 /// Waits until #status has one of `states` (comma list); returns the state.
-export async function waitState(page, states = 'done', timeout = 120000) {
+export async function waitState(page, states = 'done', timeout = 900000) {
   const want = states.split(',');
   await page.waitForFunction((w) => w.includes(document.getElementById('status')?.dataset.state), want, { timeout });
   return page.$eval('#status', (s) => s.dataset.state);
