@@ -17,3 +17,8 @@ pub mod solution;
 pub mod solve;
 
 pub use io::error::{Error, ErrorKind, InputError, Result};
+
+#[cfg(all(target_arch = "wasm32", feature = "viewer"))]
+pub mod render;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

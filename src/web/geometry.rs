@@ -1,0 +1,259 @@
+//! Render geometry for the page, computed in the worker from a solution: flat `f32`/`u32`
+//! arrays that cross to the page as transferable typed arrays (never JSON).
+//!
+//! Positions are relative to the model centre (so `f32` keeps millimetre precision on
+//! buildings far from the origin); the centre itself goes as `f64`. Divergence and kink per
+//! seam sample are recomputed from the report the way `paneling check` does (mold equations,
+//! normals oriented to the segment's side of F). Per-vertex scalar fields for the heat maps are
+//! interpolated (inverse-distance weights) from the seam samples of the vertex's own panel —
+//! importance from the per-sample kink limits — except deviation, which is measured at every
+//! vertex against the reference surface.
+
+use glam::{DMat3, DVec3};
+use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
+use wasm_bindgen::JsValue;
+
+use crate::geom::sampling::normal_on_side;
+use crate::io::report::Report;
+use crate::molds::{MoldType, Shape};
+use crate::problem::Problem;
+use crate::quality::metrics::angle_deg;
+
+use crate::io::export::PanelMesh;
+use crate::solve::Solution;
+use crate::io::project::Project;
+
+/// Everything the renderer draws, flat.
+#[derive(Default)]
+pub struct RenderGeometry {
+    pub centre: [f64; 3],
+    pub radius: f64,
+    /// xyz per vertex, relative to `centre`.
+    pub positions: Vec<f32>,
+    pub normals: Vec<f32>,
+    /// Three per triangle, into `positions`.
+    pub indices: Vec<u32>,
+    /// The panel id of each triangle.
+    pub tri_panel: Vec<u32>,
+    /// Seam polylines as line segments: two xyz points per segment.
+    pub seam_lines: Vec<f32>,
+    /// 1 where the segment belongs to a sharp seam.
+    pub seam_sharp: Vec<u8>,
+    /// Per-vertex fields: divergence (mm), kink (deg), deviation (mm), importance (0..1, empty
+    /// when the project has no importance).
+    pub fields: Vec<(&'static str, Vec<f32>)>,
+    /// Per seam sample, sorted ascending: divergence (mm, all seams) and kink (deg, non-sharp
+    /// seams only), for the cumulative histograms.
+    pub sample_divergence: Vec<f32>,
+    pub sample_kink: Vec<f32>,
+    pub surface_positions: Vec<f32>,
+    pub surface_normals: Vec<f32>,
+    pub surface_indices: Vec<u32>,
+}
+
+fn vertex_normals(pos: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut n = vec![DVec3::ZERO; pos.len()];
+    for t in tris {
+        let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+        let f = (b - a).cross(c - a);
+        for &i in t {
+            n[i as usize] += f;
+        }
+    }
+    n.iter().map(|v| v.normalize_or_zero()).collect()
+}
+
+/// The unit normal of panel `i` at its point `p`, oriented to its segment's side of F (as
+/// `quality::check` computes it): the mold's normal for analytic panels, F's smooth normal for
+/// custom ones.
+fn panel_normal(problem: &Problem, report: &Report, shapes: &[Option<Shape>], i: usize, p: DVec3) -> DVec3 {
+    let rp = &report.panels[i];
+    let centre = problem.segments.get(rp.segment).map_or(p, |s| s.fan.centre);
+    match shapes.get(rp.mold).and_then(|s| s.as_ref()) {
+        Some(s) if s.kind != MoldType::Custom => {
+            let r = DMat3::from_cols_array_2d(&rp.rotation).transpose();
+            let (_, n) = s.project(r.transpose() * (p - DVec3::from_array(rp.translation)));
+            let nw = r * n;
+            let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
+            if nw.dot(front) < 0.0 { -nw } else { nw }
+        }
+        _ => normal_on_side(&problem.surface, problem.surface.closest(p).point, centre),
+    }
+}
+
+/// Each mold's shape from the report (None where the type or a parameter is unknown).
+fn shapes(report: &Report) -> Vec<Option<Shape>> {
+    report.molds.iter().map(|m| {
+        let kind = MoldType::from_name(&m.kind)?;
+        let params: Option<Vec<f64>> = kind.param_names().iter().map(|n| m.params.get(*n).copied()).collect();
+        Some(Shape { kind, params: params? })
+    }).collect()
+}
+
+fn push3(v: &mut Vec<f32>, p: DVec3) {
+    v.extend_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
+}
+
+/// A seam sample for interpolation: where it is and its values.
+struct Sample {
+    at: DVec3,
+    divergence: f64,
+    kink: Option<f64>,
+    importance: f64,
+}
+
+fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) -> f32 {
+    let (mut w, mut s) = (0.0, 0.0);
+    for q in samples {
+        if let Some(v) = value(q) {
+            let d2 = q.at.distance_squared(p).max(1e-12);
+            let wi = 1.0 / (d2 * d2);
+            w += wi;
+            s += wi * v;
+        }
+    }
+    if w > 0.0 { (s / w) as f32 } else { 0.0 }
+}
+
+/// Builds the render geometry of `sol`, solved from `problem` (built from `project`).
+pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeometry {
+    let report = &sol.report;
+    let panels: &[PanelMesh] = &sol.panel_meshes;
+    let mm = problem.mm();
+    let surf = project.surface_vertices();
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
+    }
+    let c = (lo + hi) * 0.5;
+    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+
+    let normals: Vec<Vec<DVec3>> = panels.iter().map(|m| vertex_normals(&m.positions, &m.triangles)).collect();
+    let shapes = shapes(report);
+    let importance = project.importance.as_ref().map(|i| (i.kink_min_deg, i.kink_max_deg));
+    let mut samples: Vec<Vec<Sample>> = (0..panels.len()).map(|_| Vec::new()).collect();
+    let mut any_importance = false;
+    for s in &report.seams {
+        let [pi, pj] = s.panels;
+        for k in 0..s.curve_points.len() {
+            let a = DVec3::from_array(s.points_i[k]);
+            let b = DVec3::from_array(s.points_j[k]);
+            let kink = if s.sharp || pi >= report.panels.len() || pj >= report.panels.len() {
+                None
+            } else {
+                Some(angle_deg(panel_normal(problem, report, &shapes, pi, a), panel_normal(problem, report, &shapes, pj, b)))
+            };
+            let imp = match (importance, s.kink_limit_deg.as_ref().and_then(|l| l.get(k))) {
+                (Some((lo, hi)), Some(lim)) if hi > lo => {
+                    any_importance = true;
+                    ((hi - lim) / (hi - lo)).clamp(0.0, 1.0)
+                }
+                _ => 0.0,
+            };
+            let at = DVec3::from_array(s.curve_points[k]);
+            g.sample_divergence.push((a.distance(b) / mm) as f32);
+            if let Some(kk) = kink {
+                g.sample_kink.push(kk as f32);
+            }
+            for p in [pi, pj] {
+                if p < samples.len() {
+                    samples[p].push(Sample { at, divergence: a.distance(b) / mm, kink, importance: imp });
+                }
+            }
+        }
+    }
+    let (mut div, mut kink, mut dev, mut imp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (pid, m) in panels.iter().enumerate() {
+        let base = (g.positions.len() / 3) as u32;
+        let own: Vec<&Sample> = samples[pid].iter().collect();
+        for (v, n) in m.positions.iter().zip(&normals[pid]) {
+            push3(&mut g.positions, *v - c);
+            push3(&mut g.normals, *n);
+            div.push(idw(&own, *v, |s| Some(s.divergence)));
+            kink.push(idw(&own, *v, |s| s.kink));
+            imp.push(idw(&own, *v, |s| Some(s.importance)));
+            dev.push((problem.surface.distance(*v) / mm) as f32);
+        }
+        for t in &m.triangles {
+            g.indices.extend(t.iter().map(|i| base + i));
+            g.tri_panel.push(pid as u32);
+        }
+    }
+    g.fields = vec![("divergence", div), ("kink", kink), ("deviation", dev), ("importance", if any_importance { imp } else { vec![] })];
+    for s in &report.seams {
+        for w in s.curve_points.windows(2) {
+            push3(&mut g.seam_lines, DVec3::from_array(w[0]) - c);
+            push3(&mut g.seam_lines, DVec3::from_array(w[1]) - c);
+            g.seam_sharp.push(s.sharp as u8);
+        }
+    }
+    // Sorted, so the page draws the cumulative histograms without sorting on its main thread.
+    g.sample_divergence.sort_by(f32::total_cmp);
+    g.sample_kink.sort_by(f32::total_cmp);
+    g.set_surface(project, c);
+    g
+}
+
+/// The loaded surface alone (shown before the first solve), centred on its bounding box.
+pub fn surface_only(project: &Project) -> RenderGeometry {
+    let surf = project.surface_vertices();
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in &surf {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
+    }
+    let c = (lo + hi) * 0.5;
+    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+    g.fields = vec![("divergence", vec![]), ("kink", vec![]), ("deviation", vec![]), ("importance", vec![])];
+    g.set_surface(project, c);
+    g
+}
+
+
+fn set(o: &Object, k: &str, v: &JsValue) {
+    Reflect::set(o, &JsValue::from_str(k), v).expect("set on a plain object");
+}
+
+impl RenderGeometry {
+    /// The reference surface relative to `c`: positions, vertex normals, indices.
+    fn set_surface(&mut self, project: &Project, c: DVec3) {
+        let surf = project.surface_vertices();
+        let n = vertex_normals(&surf, &project.surface.triangles);
+        for (v, nv) in surf.iter().zip(&n) {
+            push3(&mut self.surface_positions, *v - c);
+            push3(&mut self.surface_normals, *nv);
+        }
+        self.surface_indices = project.surface.triangles.iter().flatten().copied().collect();
+    }
+
+    /// A plain JS object of typed arrays (their buffers are the transfer list).
+    pub fn to_js(&self) -> Object {
+        let o = Object::new();
+        set(&o, "centre", &Float64Array::from(&self.centre[..]));
+        set(&o, "radius", &JsValue::from_f64(self.radius));
+        set(&o, "positions", &Float32Array::from(&self.positions[..]));
+        set(&o, "normals", &Float32Array::from(&self.normals[..]));
+        set(&o, "indices", &Uint32Array::from(&self.indices[..]));
+        set(&o, "triPanel", &Uint32Array::from(&self.tri_panel[..]));
+        set(&o, "seamLines", &Float32Array::from(&self.seam_lines[..]));
+        set(&o, "seamSharp", &Uint8Array::from(&self.seam_sharp[..]));
+        let f = Object::new();
+        for (name, v) in &self.fields {
+            set(&f, name, &Float32Array::from(&v[..]));
+        }
+        set(&o, "fields", &f);
+        set(&o, "sampleDivergence", &Float32Array::from(&self.sample_divergence[..]));
+        set(&o, "sampleKink", &Float32Array::from(&self.sample_kink[..]));
+        set(&o, "surfacePositions", &Float32Array::from(&self.surface_positions[..]));
+        set(&o, "surfaceNormals", &Float32Array::from(&self.surface_normals[..]));
+        set(&o, "surfaceIndices", &Uint32Array::from(&self.surface_indices[..]));
+        o
+    }
+}

@@ -1,0 +1,284 @@
+//! The worker's wasm API: one [`Session`] per worker holds the loaded project and the last
+//! solution. `www/worker.js` drives it from the message protocol; every error comes back as a
+//! JS `Error` whose message names the file and the reason.
+
+use std::collections::BTreeMap;
+
+use js_sys::{Function, Object, Reflect};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+use super::geometry;
+use crate::cost::CostSpec;
+use crate::io::project::Project;
+
+use crate::io::export::{panels_glb, panels_obj, schedule_csv};
+use crate::io::mesh_file::parse_mesh;
+use crate::clock::Stopwatch;
+use crate::problem::Problem;
+use crate::solve::{self as api, Solution};
+
+/// What the page may override when it asks for a solve (all optional).
+#[derive(Debug, Default, Deserialize)]
+pub struct SolveOptions {
+    pub kink_deg: Option<f64>,
+    pub divergence_mm: Option<f64>,
+    pub deviation_mm: Option<f64>,
+    pub costs: Option<CostSpec>,
+    pub types: Option<Vec<String>>,
+    pub seam_samples: Option<usize>,
+    pub sharp_auto_deg: Option<f64>,
+    pub seed: Option<u64>,
+}
+
+/// A summary of the loaded input, for the page.
+#[derive(Serialize)]
+struct InputSummary<'a> {
+    name: &'a str,
+    source: &'a str,
+    message: String,
+    surface_file: &'a str,
+    layout_file: &'a str,
+    surface_vertices: usize,
+    surface_triangles: usize,
+    layout_vertices: usize,
+    layout_faces: usize,
+    sharp_edges: usize,
+    units: &'a str,
+    thresholds: crate::io::project::Thresholds,
+    costs: &'a CostSpec,
+    types: &'a [String],
+    has_importance: bool,
+    /// The built-in cost tables, for the page's editable table.
+    presets: [crate::cost::CostTable; 2],
+}
+
+/// One loaded input and its last solution.
+#[wasm_bindgen]
+pub struct Session {
+    project: Option<Project>,
+    name: String,
+    source: String,
+    message: String,
+    files: (String, String),
+    pending: Vec<(String, Vec<u8>)>,
+    solved: Option<(Project, Solution)>,
+}
+
+fn err(msg: impl std::fmt::Display) -> JsError {
+    JsError::new(&msg.to_string())
+}
+
+struct JsProgress<'a> {
+    f: &'a Function,
+    last: (String, f64),
+}
+
+impl api::Progress for JsProgress<'_> {
+    fn report(&mut self, stage: &str, fraction: f64) {
+        // Post at most every 1% per stage: the page only draws a bar.
+        if stage != self.last.0 || fraction - self.last.1 >= 0.01 || fraction >= 1.0 {
+            self.last = (stage.to_string(), fraction);
+            let _ = self.f.call2(&JsValue::NULL, &JsValue::from_str(stage), &JsValue::from_f64(fraction));
+        }
+    }
+}
+
+#[wasm_bindgen]
+impl Session {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Session {
+        Session { project: None, name: String::new(), source: String::new(), message: String::new(),
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None }
+    }
+
+    /// Loads a built-in example; returns the input summary as JSON.
+    pub fn load_example(&mut self, name: &str) -> Result<String, JsError> {
+        let p = crate::datasets::project(name).ok_or_else(|| err(format!("unknown example {name:?} (facade, tower, library)")))?;
+        self.set(p, name, "example", format!("example {name}"), ("", ""));
+        Ok(self.summary())
+    }
+
+    /// Queues a file for [`Session::load_files`].
+    pub fn add_file(&mut self, name: String, bytes: Vec<u8>) {
+        self.pending.push((name, bytes));
+    }
+
+    /// Loads the queued files: one project JSON, or two meshes (surface + layout). `surface` and
+    /// `layout` name the roles; without them the mesh with more faces is the surface.
+    pub fn load_files(&mut self, surface: Option<String>, layout: Option<String>) -> Result<String, JsError> {
+        let files = std::mem::take(&mut self.pending);
+        let names: Vec<&str> = files.iter().map(|f| f.0.as_str()).collect();
+        let is_json = |n: &str| n.to_ascii_lowercase().ends_with(".json");
+        if files.len() == 1 && is_json(&files[0].0) {
+            let (n, b) = &files[0];
+            let p = Project::from_bytes(n, b).map_err(err)?;
+            self.set(p, n, "project", format!("project {n}"), ("", ""));
+            return Ok(self.summary());
+        }
+        if files.len() != 2 || names.iter().any(|n| is_json(n)) {
+            return Err(err(format!(
+                "drop one project JSON, or two meshes (surface + layout: OBJ, PLY or STL); got {} file(s): {}",
+                files.len(), names.join(", "))));
+        }
+        self.meshes(&files, surface.as_deref(), layout.as_deref())
+    }
+
+    /// Solves the loaded input with `options` (JSON of [`SolveOptions`]); `progress(stage,
+    /// fraction)` is called along the way. Returns `{report: Uint8Array (the report's JSON),
+    /// slim: string (the report without seams and interior points), seams, geometry: {typed
+    /// arrays}}`.
+    pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        apply(&mut p, o)?;
+        let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
+        let (problem, sol) = solve_project(&p, &mut pr)?;
+        api::Progress::report(&mut pr, "render geometry", 0.0);
+        let g = geometry::build(&p, &problem, &sol);
+        let out = Object::new();
+        // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
+        // and a slim JSON copy without the per-sample seam points for the UI.
+        let full = serde_json::to_vec(&sol.report).map_err(err)?;
+        let mut slim = sol.report.clone();
+        slim.seams.clear();
+        slim.interior_points.clear();
+        Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
+        Reflect::set(&out, &"slim".into(), &JsValue::from_str(&serde_json::to_string(&slim).map_err(err)?)).ok();
+        Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
+        Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
+        self.solved = Some((p, sol));
+        Ok(out)
+    }
+
+    /// The loaded surface alone (shown before the first solve): `{centre, radius,
+    /// surfacePositions, surfaceNormals, surfaceIndices}`.
+    pub fn input_geometry(&self) -> Result<Object, JsError> {
+        let p = self.project.as_ref().ok_or_else(|| err("nothing loaded"))?;
+        Ok(geometry::surface_only(p).to_js())
+    }
+
+    /// An export of the last solution: `panels-obj`, `schedule-csv`, `project-json` (the
+    /// loaded input with `options` applied) or `glb` (bytes). Text formats return a string.
+    pub fn export(&mut self, format: &str, options: &str) -> Result<JsValue, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("options: {e}")))?;
+        apply(&mut p, o)?;
+        if format == "project-json" {
+            return Ok(JsValue::from_str(&p.to_json()));
+        }
+        // The page may show a solution another worker found (a sweep point): solve it here too
+        // (the solver is deterministic for a project and seed).
+        if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
+            let (_, sol) = solve_project(&p, &mut Quiet)?;
+            self.solved = Some((p, sol));
+        }
+        let (_, sol) = self.solved.as_ref().expect("solved above");
+        let (r, m) = (&sol.report, &sol.panel_meshes[..]);
+        match format {
+            "panels-obj" => Ok(JsValue::from_str(&panels_obj(r, m))),
+            "schedule-csv" => Ok(JsValue::from_str(&schedule_csv(r, m))),
+            "glb" => Ok(js_sys::Uint8Array::from(&panels_glb(r, m)[..]).into()),
+            _ => Err(err(format!("unknown export format {format:?} (panels-obj, schedule-csv, glb, project-json)"))),
+        }
+    }
+}
+
+struct Quiet;
+impl api::Progress for Quiet {
+    fn report(&mut self, _: &str, _: f64) {}
+}
+
+impl Default for Session {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
+    let check = |name: &str, v: Option<f64>| -> Result<Option<f64>, JsError> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(err(format!("{name} must be a positive number, got {x}"))),
+            v => Ok(v),
+        }
+    };
+    if let Some(v) = check("kink_deg", o.kink_deg)? { p.thresholds.kink_deg = v; }
+    if let Some(v) = check("divergence_mm", o.divergence_mm)? { p.thresholds.divergence_mm = v; }
+    if let Some(v) = check("deviation_mm", o.deviation_mm)? { p.thresholds.deviation_mm = v; }
+    if let Some(c) = o.costs { p.costs = c; }
+    if let Some(t) = o.types { p.types = t; }
+    if let Some(n) = o.seam_samples { p.seam_samples = n; }
+    if o.sharp_auto_deg.is_some() { p.sharp_auto_deg = o.sharp_auto_deg; }
+    if let Some(s) = o.seed { p.seed = s; }
+    Ok(())
+}
+
+/// Builds the problem once and solves it, keeping the problem for the render geometry.
+fn solve_project(p: &Project, progress: &mut dyn api::Progress) -> Result<(Problem, Solution), JsError> {
+    let clock = Stopwatch::start();
+    let opts = api::Options::from_project(p).map_err(err)?;
+    progress.report("load", 0.0);
+    let problem = Problem::from_project(p).map_err(err)?;
+    let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
+    let sol = api::solve_problem(&problem, &opts, progress, clock, seconds).map_err(err)?;
+    Ok((problem, sol))
+}
+
+impl Session {
+    fn set(&mut self, p: Project, name: &str, source: &str, message: String, files: (&str, &str)) {
+        self.project = Some(p);
+        self.name = name.into();
+        self.source = source.into();
+        self.message = message;
+        self.files = (files.0.into(), files.1.into());
+        self.solved = None;
+    }
+
+    fn summary(&self) -> String {
+        let p = self.project.as_ref().expect("summary after a load");
+        serde_json::to_string(&InputSummary {
+            name: &self.name, source: &self.source, message: self.message.clone(),
+            surface_file: &self.files.0, layout_file: &self.files.1,
+            surface_vertices: p.surface.vertices.len(), surface_triangles: p.surface.triangles.len(),
+            layout_vertices: p.layout.vertices.len(), layout_faces: p.layout.faces.len(),
+            sharp_edges: p.layout.sharp_edges.len(), units: &p.units, thresholds: p.thresholds,
+            costs: &p.costs, types: &p.types,
+            has_importance: p.importance.is_some() || p.importance_values.is_some(),
+            presets: [crate::cost::CostTable::glass(), crate::cost::CostTable::metal()],
+        })
+        .expect("summary serialises")
+    }
+
+    /// Two meshes: parse both, pick the roles (given, or the one with more faces is the
+    /// surface), build the project.
+    fn meshes(&mut self, files: &[(String, Vec<u8>)], surface: Option<&str>, layout: Option<&str>) -> Result<String, JsError> {
+        let mut parsed = Vec::with_capacity(2);
+        for (name, bytes) in files {
+            parsed.push((name.as_str(), parse_mesh(name, bytes).map_err(err)?));
+        }
+        let find = |want: &str| parsed.iter().position(|(n, _)| *n == want);
+        let role = |want: Option<&str>, what: &str| -> Result<Option<usize>, JsError> {
+            match want {
+                None => Ok(None),
+                Some(w) => find(w).map(Some).ok_or_else(|| err(format!("the {what} {w:?} is not among the files ({})",
+                    parsed.iter().map(|p| p.0).collect::<Vec<_>>().join(", ")))),
+            }
+        };
+        let (si, how) = match (role(surface, "surface")?, role(layout, "layout")?) {
+            (Some(s), _) => (s, "as asked"),
+            (None, Some(l)) => (1 - l, "as asked"),
+            (None, None) => (if parsed[1].1.faces.len() > parsed[0].1.faces.len() { 1 } else { 0 }, "it has more faces"),
+        };
+        let li = 1 - si;
+        if si == li {
+            return Err(err("the surface and the layout must be two different files"));
+        }
+        let (sn, sm) = (&parsed[si].0, &parsed[si].1);
+        let (ln, lm) = (&parsed[li].0, &parsed[li].1);
+        let message = format!("took {sn} as the surface ({} faces, {how}) and {ln} as the layout ({} faces)", sm.faces.len(), lm.faces.len());
+        let p = Project::from_meshes(sm, lm);
+        let (sn, ln) = (sn.to_string(), ln.to_string());
+        self.set(p, &sn, "files", message, (&sn, &ln));
+        Ok(self.summary())
+    }
+}

@@ -1,0 +1,289 @@
+// Browser tests of the page's features, for both backends (WebGPU with the SwiftShader flags,
+// and WebGL2 forced with ?backend=webgl2), on a small generated input that solves fast: files,
+// errors, cancel, panics, sweep, exports, colour modes and picking, autosave. The examples and
+// the timing are in examples.test.mjs and first-paneling.test.mjs.
+import { test, describe, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import { serve, launch, openPage, openSmall, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
+
+const srv = await serve('/app/');
+after(() => srv.close());
+
+
+for (const backend of BACKENDS) {
+  describe(`page on ${backend}`, () => {
+    let browser;
+    before(async () => { browser = await launch(backend); });
+    after(async () => { await browser?.close(); });
+
+    async function fresh(query = '') {
+      const o = await openPage(browser, srv, backend, query);
+      await waitState(o.page, 'done,error,idle');
+      return o;
+    }
+    const small = () => openSmall(browser, srv, backend);
+
+    test('a bad file shows an error naming the file; the last result stays', async () => {
+      const { page, context } = await small();
+      const before = await page.evaluate(() => window.paneling.report().total_cost);
+      await page.setInputFiles('#file-input', { name: 'bad.paneling.json', mimeType: 'application/json', buffer: Buffer.from('{"format": "paneling-project", "version": 1, "surface": ') });
+      await waitState(page, 'error');
+      const shown = await page.$eval('#errors', (e) => e.textContent);
+      assert.match(shown, /bad\.paneling\.json/);
+      assert.match(shown, /ends too early|EOF/i);
+      // Through the API: the promise rejects with the message shown.
+      const msg = await page.evaluate(async () => {
+        const f = new File(['v 0 0 0\n'], 'one.obj');
+        try { await window.paneling.loadFiles([f]); return null; } catch (e) { return e.message; }
+      });
+      assert.ok(msg && msg.includes('one.obj'), msg);
+      assert.ok((await page.$eval('#errors', (e) => e.textContent)).includes(msg));
+      assert.equal(await page.evaluate(() => window.paneling.report().total_cost), before, 'previous result kept');
+      await context.close();
+    });
+
+    test('two meshes load: the one with more faces is the surface, and the page says so', async () => {
+      const { page, context } = await fresh('example=none');
+      // A flat 2 m × 2 m surface of 8 × 8 quads (as triangles) and a 2 × 2 quad layout on it.
+      const grid = (n, tri) => {
+        const v = [], f = [];
+        for (let j = 0; j <= n; j++) for (let i = 0; i <= n; i++) v.push(`v ${(2 * i) / n} ${(2 * j) / n} 0`);
+        const id = (i, j) => j * (n + 1) + i + 1;
+        for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
+          if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+          else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+        }
+        return [...v, ...f].join('\n') + '\n';
+      };
+      const r = await page.evaluate(async ({ s, l }) => {
+        const sum = await window.paneling.loadFiles([new File([l], 'layout.obj'), new File([s], 'surface.obj')]);
+        const info = document.getElementById('input-info').textContent;
+        const solved = await window.paneling.solve({});
+        return { sum, info, solved, panels: window.paneling.report().panels.length };
+      }, { s: grid(8, true), l: grid(2, false) });
+      assert.match(r.sum.message, /took surface\.obj as the surface/);
+      assert.match(r.info, /took surface\.obj as the surface/);
+      assert.equal(r.panels, 4);
+      assert.ok(r.solved.valid, 'a flat layout solves validly');
+      // Roles given explicitly win; a bad OBJ names the file and the line.
+      const bad = await page.evaluate(async () => {
+        try {
+          await window.paneling.loadFiles([new File(['v 0 0 0\nv 1 0 0\nf 1 2 9\n'], 'broken.obj'), new File(['v 0 0 0\n'], 'other.obj')]);
+          return null;
+        } catch (e) { return e.message; }
+      });
+      assert.match(bad, /broken\.obj:3/);
+      assert.ok((await page.$eval('#errors', (e) => e.textContent)).includes(bad));
+      await context.close();
+    });
+
+    test('controls re-solve: slider release, cost table edit, mold-type toggle; files dropped on the page load', async () => {
+      const { page, context } = await small();
+      const resolved = () => waitState(page, 'done');
+      // A slider solves when released (the change event), not while dragging (input events).
+      await page.$eval('#kink', (e) => { e.value = '2.5'; e.dispatchEvent(new Event('input', { bubbles: true })); });
+      assert.equal(await page.$eval('#kink-out', (e) => e.textContent), '2.5 °');
+      assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done', 'no solve while dragging');
+      await page.$eval('#kink', (e) => e.dispatchEvent(new Event('change', { bubbles: true })));
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.kink_deg === 2.5);
+      await resolved();
+      // Editing the cost table switches to a custom table and re-solves with it.
+      await page.fill('#cost-table input[data-kind="mold_cost"][data-type="cylinder"]', '7.5');
+      await page.$eval('#cost-table input[data-kind="mold_cost"][data-type="cylinder"]', (e) => e.dispatchEvent(new Event('change', { bubbles: true })));
+      await page.waitForFunction(() => window.paneling.report()?.cost_table.mold_cost.cylinder === 7.5);
+      await resolved();
+      assert.equal(await page.$eval('#cost-preset', (e) => e.value), 'custom');
+      // Turning cylinders off: no cylinder molds in the next result.
+      await page.uncheck('#types input[value="cylinder"]');
+      await page.waitForFunction(() => { const r = window.paneling.report(); return r && !r.molds.some((m) => m.type === 'cylinder'); });
+      await resolved();
+      // Two meshes dropped on the page load (the page says which is the surface) and solve.
+      const msg = await page.evaluate(async ({ surface, layout }) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([layout], 'drop-layout.obj'));
+        dt.items.add(new File([surface], 'drop-surface.obj'));
+        document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+        await new Promise((r) => setTimeout(r, 50));
+        return null;
+      }, (await import('./helpers.mjs')).smallInput(3, 2));
+      assert.equal(msg, null);
+      await page.waitForFunction(() => window.paneling.report()?.panels.length === 6);
+      assert.match(await page.$eval('#input-info', (e) => e.textContent), /took drop-surface\.obj as the surface/);
+      await context.close();
+    });
+
+    test('cancel stops a running solve and keeps the last result; the respawned worker solves again', async () => {
+      const { page, context } = await small();
+      const before = await page.evaluate(() => window.paneling.report());
+      const r = await page.evaluate(async () => {
+        const p = window.paneling.solve({ kink_deg: 3.3 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
+        const during = document.getElementById('status').dataset.state;
+        window.paneling.cancel();
+        return { outcome: await p, during, after: document.getElementById('status').dataset.state };
+      });
+      assert.equal(r.during, 'solving');
+      assert.match(r.outcome, /^rejected: cancelled/);
+      assert.equal(r.after, 'done');
+      const kept = await page.evaluate(() => window.paneling.report());
+      assert.equal(kept.total_cost, before.total_cost);
+      assert.equal(kept.thresholds.kink_deg, before.thresholds.kink_deg);
+      const px = await canvasStats(page);
+      assert.ok(px.variance > 20, 'the last result is still drawn');
+      const s = await page.evaluate(() => window.paneling.solve({ kink_deg: 2 }));
+      assert.ok(s.total_cost > 0);
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 2);
+      await context.close();
+    });
+
+    test('a worker panic is shown and the worker respawned', async () => {
+      const { page, context } = await small();
+      const msg = await page.evaluate(() => window.paneling._debugPanic().then(() => null, (e) => e.message));
+      assert.match(msg, /crashed/);
+      assert.match(await page.$eval('#errors', (e) => e.textContent), /crashed/);
+      assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'error');
+      const s = await page.evaluate(() => window.paneling.solve({}));
+      assert.ok(s.total_cost > 0, 'solves again after the respawn');
+      await context.close();
+    });
+
+    test('a sweep runs in parallel workers and yields a clickable plot', async () => {
+      const { page, context } = await small();
+      const pts = await page.evaluate(() => window.paneling.sweep({ from: 0.5, to: 4, steps: 4 }));
+      assert.equal(pts.length, 4);
+      for (const p of pts) assert.ok(p.total_cost > 0);
+      assert.equal(await page.$$eval('#sweep-plot circle.pt', (c) => c.length), 4);
+      // Points may overlap (same cost and kink): dispatch the click on the one wanted.
+      await page.dispatchEvent('#sweep-plot circle.pt[data-kink="4"]', 'click');
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 4);
+      assert.match(await page.$eval('#status-text', (e) => e.textContent), /sweep point/);
+      await page.screenshot({ path: `${ARTIFACTS}/${backend}-sweep.png` });
+      await context.close();
+    });
+
+    test('every export downloads and parses', async () => {
+      const { page, context } = await small();
+      const rep = await page.evaluate(() => window.paneling.report());
+      const n = rep.panels.length;
+      const get = async (fmt) => {
+        const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-export="${fmt}"]`)]);
+        const file = `${ARTIFACTS}/${backend}-${dl.suggestedFilename()}`;
+        await dl.saveAs(file);
+        return { name: dl.suggestedFilename(), bytes: fs.readFileSync(file) };
+      };
+      const r = JSON.parse((await get('report-json')).bytes.toString());
+      assert.equal(r.format, 'paneling-report');
+      assert.equal(r.panels.length, n);
+      const csv = (await get('schedule-csv')).bytes.toString().trim().split('\n');
+      assert.equal(csv[0], 'panel_id,segment,mold_id,type,area_m2,max_divergence_mm,max_kink_deg,max_deviation_mm,centroid_x,centroid_y,centroid_z,cost');
+      assert.equal(csv.length, n + 1);
+      let costSum = 0;
+      for (const row of csv.slice(1)) {
+        const f = row.split(',');
+        assert.equal(f.length, 12);
+        for (const k of [0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 11]) assert.ok(Number.isFinite(Number(f[k])), row);
+        costSum += Number(f[11]);
+      }
+      assert.ok(Math.abs(costSum - r.total_cost) < 1e-6 * Math.max(1, r.total_cost), 'cost column sums to total_cost');
+      const obj = (await get('panels-obj')).bytes.toString().split('\n');
+      assert.equal(obj.filter((l) => l.startsWith('o panel_')).length, n);
+      assert.equal(obj.filter((l) => l.startsWith('# mold ')).length, n);
+      const nv = obj.filter((l) => l.startsWith('v ')).length;
+      for (const l of obj.filter((l) => l.startsWith('f '))) for (const i of l.split(' ').slice(1)) assert.ok(i >= 1 && i <= nv, l);
+      const glb = (await get('glb')).bytes;
+      assert.equal(glb.subarray(0, 4).toString(), 'glTF');
+      assert.equal(glb.readUInt32LE(4), 2);
+      assert.equal(glb.readUInt32LE(8), glb.length);
+      const jl = glb.readUInt32LE(12);
+      const gltf = JSON.parse(glb.subarray(20, 20 + jl).toString());
+      assert.equal(gltf.meshes.length, n);
+      const png = (await get('png')).bytes;
+      assert.deepEqual([...png.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+      assert.ok(png.length > 2000);
+      const proj = await get('project-json');
+      const pj = JSON.parse(proj.bytes.toString());
+      assert.equal(pj.format, 'paneling-project');
+      // Round trip: the exported project loads back and solves to the same cost.
+      const again = await page.evaluate(async ({ text, name }) => {
+        await window.paneling.loadFiles([new File([text], name)]);
+        return (await window.paneling.solve({})).total_cost;
+      }, { text: proj.bytes.toString(), name: proj.name });
+      assert.ok(Math.abs(again - r.total_cost) < 1e-9 * Math.max(1, r.total_cost), `${again} vs ${r.total_cost}`);
+      await context.close();
+    });
+
+    test('colour modes, legend with units, panel picking', async () => {
+      const { page, context } = await small();
+      const base = await canvasStats(page);
+      await page.selectOption('#color-mode', 'divergence');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /divergence.*mm/s);
+      await page.selectOption('#color-mode', 'kink');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /kink.*°/s);
+      await page.selectOption('#color-mode', 'zebra');
+      await page.waitForTimeout(100);
+      const zebra = await canvasStats(page, `${ARTIFACTS}/${backend}-zebra.png`);
+      assert.ok(Math.abs(zebra.mean - base.mean) > 1 || Math.abs(zebra.variance - base.variance) > 50, 'zebra changes the picture');
+      await page.selectOption('#color-mode', 'mold');
+      assert.match(await page.$eval('#legend', (e) => e.textContent), /reuse/);
+      await page.check('#show-ghost');
+      const box = await page.$eval('#canvas', (c) => { const r = c.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
+      let hit = false;
+      for (let i = 0; i < 25 && !hit; i++) {
+        const x = box.x + box.w * (0.3 + 0.1 * (i % 5)), y = box.y + box.h * (0.3 + 0.1 * Math.floor(i / 5));
+        await page.mouse.click(x, y);
+        hit = await page.$eval('#panel-info', (e) => !e.hidden);
+      }
+      assert.ok(hit, 'clicking the model shows a panel');
+      const info = await page.$eval('#panel-info', (e) => e.textContent);
+      for (const k of ['type', 'mold id', 'reuse count', 'max divergence', 'max kink', 'cost']) assert.ok(info.includes(k), `${k} in ${info}`);
+      // Orbit and zoom redraw.
+      const f0 = (await page.evaluate(() => window.paneling.renderer())).frames;
+      await page.mouse.move(box.x + box.w / 2, box.y + box.h / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.w / 2 + 80, box.y + box.h / 2 + 20, { steps: 4 });
+      await page.mouse.up();
+      await page.mouse.wheel(0, 200);
+      await page.waitForTimeout(100);
+      assert.ok((await page.evaluate(() => window.paneling.renderer())).frames > f0);
+      await context.close();
+    });
+
+    test('the session is autosaved and restored on reload', async () => {
+      const { page, context } = await small();
+      await page.evaluate(() => window.paneling.solve({ kink_deg: 2.5, costs: 'metal' }));
+      await page.selectOption('#color-mode', 'kink');
+      await page.waitForTimeout(600);
+      await page.reload();
+      await waitState(page, 'done');
+      assert.match(await page.$eval('#status-text', (e) => e.textContent), /restored/);
+      const r = await page.evaluate(() => window.paneling.report());
+      assert.equal(r.thresholds.kink_deg, 2.5);
+      assert.equal(r.cost_table.name, 'metal');
+      assert.equal(await page.$eval('#kink', (e) => Number(e.value)), 2.5);
+      assert.equal(await page.$eval('#color-mode', (e) => e.value), 'kink');
+      assert.equal(await page.$eval('#cost-preset', (e) => e.value), 'metal');
+      // The restored input is re-fed to the fresh worker on the next solve.
+      const s = await page.evaluate(() => window.paneling.solve({ kink_deg: 1 }));
+      assert.ok(s.total_cost > 0);
+      await context.close();
+    });
+
+  });
+}
+
+describe('without WebGPU (plain chromium)', () => {
+  test('the page falls back to WebGL2 by itself and draws', async () => {
+    const browser = await launch('auto', { plain: true });
+    try {
+      const { page, context, log } = await openSmall(browser, srv, 'auto');
+      assert.equal(await page.evaluate(() => window.paneling.renderer().backend), 'webgl2');
+      assert.equal(await page.$eval('#backend', (e) => e.textContent), 'WebGL2');
+      const px = await canvasStats(page, `${ARTIFACTS}/fallback-webgl2.png`);
+      assert.ok(px.colours > 20 && px.variance > 20, JSON.stringify(px));
+      assert.deepEqual(log.errors, []);
+      await context.close();
+    } finally {
+      await browser.close();
+    }
+  });
+});
