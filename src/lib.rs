@@ -13,6 +13,7 @@ pub mod io;
 pub mod molds;
 pub mod problem;
 pub mod quality;
+pub mod rational;
 pub mod solution;
 pub mod solve;
 

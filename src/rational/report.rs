@@ -1,0 +1,168 @@
+//! Rationalisations as ordinary solutions (SPEC section 6): the optimised mesh becomes the
+//! layout of a new problem, every quad a planar panel on the one plane mold, and the curve
+//! network the mesh's own edges, so `paneling check`, the stats table, the histograms and the
+//! viewer work unchanged.
+//!
+//! Curve point k of an edge is its chord point at k/(n−1) from the edge's first vertex. Both
+//! panels of a seam contain the edge (up to the planarity residual), so the closest point of
+//! either panel to a curve point is the point itself and the divergence is 0 by construction;
+//! the kink is the dihedral angle between the two planes.
+
+use std::collections::BTreeMap;
+
+use glam::{DMat3, DVec3};
+
+use super::pq::optimize_pq;
+use super::strips::refine_strips_along;
+use super::{PqOptions, PqResult};
+use crate::clock::Stopwatch;
+use crate::geom::layout::polygon_area_vector;
+use crate::io::error::Error;
+use crate::io::project::Project;
+use crate::molds::{MoldType, Motion, Shape};
+use crate::problem::Problem;
+use crate::solution::{Mold, Panel, Paneling};
+use crate::solve::{finish, Solution};
+
+/// The project with its layout vertices replaced by optimised ones (same faces).
+pub fn rationalised_project(project: &Project, vertices: &[DVec3]) -> Project {
+    let mut p = project.clone();
+    p.layout.vertices = vertices.iter().map(|v| v.to_array()).collect();
+    p
+}
+
+/// The plane through a (nearly) planar polygon: unit normal toward F's front side and a point.
+fn face_plane(problem: &Problem, f: usize) -> (DVec3, DVec3) {
+    let pts = problem.layout.face_points(f);
+    let c = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
+    let mut n = if pts.len() == 4 { (pts[2] - pts[0]).cross(pts[3] - pts[1]) } else { DVec3::ZERO };
+    if !(n.length() > 0.0) || !n.is_finite() {
+        n = polygon_area_vector(&pts);
+    }
+    let mut n = n.normalize_or_zero();
+    if n == DVec3::ZERO {
+        n = problem.surface.closest(c).normal;
+    }
+    // Orient to F's front side (F winds counter-clockwise seen from the front).
+    let front = problem.surface.closest(c).normal;
+    if n.dot(front) < 0.0 {
+        n = -n;
+    }
+    (n, c)
+}
+
+/// The paneling of a planar-quad layout: one plane mold, one planar panel per face (motion:
+/// z axis the face's plane normal, translation the corners' centroid), and explicit curve
+/// points on the mesh edges.
+pub fn planar_paneling(problem: &Problem) -> Paneling {
+    let panels = (0..problem.layout.faces.len())
+        .map(|f| {
+            let (n, c) = face_plane(problem, f);
+            let pts = problem.layout.face_points(f);
+            let e = pts[1] - pts[0];
+            let mut x = (e - n * e.dot(n)).normalize_or_zero();
+            if x == DVec3::ZERO {
+                x = n.any_orthonormal_vector();
+            }
+            let y = n.cross(x);
+            Panel { segment: f, mold: 0, motion: Motion::new(DMat3::from_cols(x, y, n), c) }
+        })
+        .collect();
+    let curve_points = problem
+        .layout
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(e, edge)| {
+            let [a, b] = edge.vertices.map(|i| problem.layout.vertices[i as usize]);
+            let n = problem.edges[e].curve_points.len();
+            (0..n).map(|k| a.lerp(b, if n > 1 { k as f64 / (n - 1) as f64 } else { 0.5 })).collect()
+        })
+        .collect();
+    Paneling {
+        molds: vec![Mold { shape: Shape::new(MoldType::Plane, &[]) }],
+        panels,
+        offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(),
+        curve_points: Some(curve_points),
+    }
+}
+
+/// Optimises the project's quad layout to a PQ mesh (conical with `conical`) and reports it.
+pub fn pq_solution(project: &Project, conical: bool) -> Result<(Solution, PqResult), Error> {
+    pq_solution_with(project, &PqOptions { conical, ..PqOptions::default() })
+}
+
+/// [`pq_solution`] with explicit options.
+pub fn pq_solution_with(project: &Project, opts: &PqOptions) -> Result<(Solution, PqResult), Error> {
+    solve_rational(project, opts, Stopwatch::start(), BTreeMap::new())
+}
+
+fn solve_rational(project: &Project, opts: &PqOptions, clock: Stopwatch, mut seconds: BTreeMap<String, f64>) -> Result<(Solution, PqResult), Error> {
+    let t = Stopwatch::start();
+    let problem = Problem::from_project(project)?;
+    seconds.insert("load".into(), t.seconds());
+    let t = Stopwatch::start();
+    let mut res = optimize_pq(&problem, opts)?;
+    seconds.insert("optimize".into(), t.seconds());
+    let t = Stopwatch::start();
+    let rp = rationalised_project(project, &res.vertices);
+    let problem = Problem::from_project(&rp)?;
+    *seconds.entry("load".into()).or_insert(0.0) += t.seconds();
+    let t = Stopwatch::start();
+    let paneling = planar_paneling(&problem);
+    let mut sol = finish(&problem, &paneling, &mut seconds, clock);
+    sol.report.seconds.insert("verify".into(), t.seconds());
+    res.project = Some(rp);
+    Ok((sol, res))
+}
+
+/// Developable strips: the layout refined `k` times in one direction (2^k strips per quad,
+/// see [`super::refine_strips`]), optimised to planar quads and reported; `PqResult::strips`
+/// lists each strip's panels in chain order.
+pub fn strips_solution(project: &Project, k: usize) -> Result<(Solution, PqResult), Error> {
+    strips_solution_with(project, k, None, &PqOptions::default())
+}
+
+/// [`strips_solution`] along a chosen edge family (see [`super::refine_strips_along`]).
+pub fn strips_solution_with(project: &Project, k: usize, family: Option<u8>, opts: &PqOptions) -> Result<(Solution, PqResult), Error> {
+    let clock = Stopwatch::start();
+    let t = Stopwatch::start();
+    let (refined, strips) = refine_strips_along(project, k, family)?;
+    let mut seconds = BTreeMap::new();
+    seconds.insert("refine".into(), t.seconds());
+    let (sol, mut res) = solve_rational(&refined, opts, clock, seconds)?;
+    res.strips = strips;
+    Ok((sol, res))
+}
+
+/// The largest kink (degrees) between panels of the same strip, and across strips.
+pub fn strip_kinks(sol: &Solution, strips: &[Vec<usize>]) -> (f64, f64) {
+    let mut of = vec![usize::MAX; sol.report.panels.len()];
+    for (s, strip) in strips.iter().enumerate() {
+        for &f in strip {
+            if f < of.len() {
+                of[f] = s;
+            }
+        }
+    }
+    let (mut within, mut across) = (0.0f64, 0.0f64);
+    for seam in &sol.report.seams {
+        if seam.sharp {
+            continue;
+        }
+        let [i, j] = seam.panels;
+        let (ni, nj) = (panel_normal(sol, i), panel_normal(sol, j));
+        let kink = ni.cross(nj).length().atan2(ni.dot(nj)).to_degrees();
+        if of[i] == of[j] {
+            within = within.max(kink);
+        } else {
+            across = across.max(kink);
+        }
+    }
+    (within, across)
+}
+
+fn panel_normal(sol: &Solution, i: usize) -> DVec3 {
+    let r = sol.report.panels[i].rotation;
+    DVec3::new(r[0][2], r[1][2], r[2][2])
+}
