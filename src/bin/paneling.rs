@@ -32,6 +32,12 @@ enum Cmd {
         /// Number of molds for the k-means baselines.
         #[arg(long, default_value_t = 3)]
         molds: usize,
+        /// pq: add the conical condition (angle sums at interior valence-4 vertices).
+        #[arg(long)]
+        conical: bool,
+        /// strips: refinements in one parameter direction.
+        #[arg(long, default_value_t = 2)]
+        refine: usize,
         #[command(flatten)]
         args: SolveArgs,
     },
@@ -205,11 +211,32 @@ impl Progress for Bar {
     }
 }
 
-fn run_solve(args: &SolveArgs, method: Method) -> Result<(), Fail> {
+/// How a run makes its paneling.
+enum Run {
+    Solver(Method),
+    PlanarQuads { conical: bool },
+    Strips { refine: usize },
+}
+
+fn run_solve(args: &SolveArgs, run: Run) -> Result<(), Fail> {
     let project = load_input(&args.input)?;
     let mut bar = Bar::new();
-    let options = Options { method, ..Options::from_project(&project)? };
-    let out = solve::solve(&project, &options, &mut bar)?;
+    let out = match run {
+        Run::Solver(method) => {
+            let options = Options { method, ..Options::from_project(&project)? };
+            solve::solve(&project, &options, &mut bar)?
+        }
+        Run::PlanarQuads { conical } => {
+            let (sol, pq) = paneling::rational::pq_solution(&project, conical)?;
+            eprintln!("planar quads: max planarity {:.3e} (relative {:.2e}) after {} iterations, max move {:.4}", pq.planarity_max, pq.planarity_rel_max, pq.iterations, pq.max_move);
+            sol
+        }
+        Run::Strips { refine } => {
+            let (sol, pq) = paneling::rational::strips_solution(&project, refine)?;
+            eprintln!("strips: max planarity {:.3e} (relative {:.2e}) after {} iterations", pq.planarity_max, pq.planarity_rel_max, pq.iterations);
+            sol
+        }
+    };
     bar.0.finish_and_clear();
     write_atomic(&args.out, out.report.to_json().as_bytes())?;
     if let Some(p) = &args.panels_obj {
@@ -284,19 +311,51 @@ impl InputArgs {
 
 fn run(cli: Cli) -> Result<(), Fail> {
     match cli.cmd {
-        Cmd::Solve(a) => run_solve(&a, Method::Solve),
-        Cmd::Baseline { method, molds, args } => match method.as_str() {
-            "custom" => run_solve(&args, Method::Custom),
-            "local" => run_solve(&args, Method::Local),
-            "kmeans-radius" => run_solve(&args, Method::KMeans { k: molds, on: KMeansOn::Radius }),
-            "kmeans-curvature" => run_solve(&args, Method::KMeans { k: molds, on: KMeansOn::Curvature }),
-            other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature)"))),
+        Cmd::Solve(a) => run_solve(&a, Run::Solver(Method::Solve)),
+        Cmd::Baseline { method, molds, conical, refine, args } => match method.as_str() {
+            "custom" => run_solve(&args, Run::Solver(Method::Custom)),
+            "local" => run_solve(&args, Run::Solver(Method::Local)),
+            "kmeans-radius" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Radius })),
+            "kmeans-curvature" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Curvature })),
+            "pq" => run_solve(&args, Run::PlanarQuads { conical }),
+            "strips" => run_solve(&args, Run::Strips { refine }),
+            other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature, pq, strips)"))),
         },
-        Cmd::Sweep { .. } => Err(Fail(2, "not implemented yet: sweep".into())),
+        Cmd::Sweep { input, kinks, divergences, out } => run_sweep(&input, &kinks, &divergences, &out),
         Cmd::Example { name, out } => run_example(&name, &out),
         Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
         Cmd::Bench => Err(Fail(2, "not implemented yet: bench".into())),
     }
+}
+
+fn run_sweep(input: &InputArgs, kinks: &[f64], divergences: &[f64], out: &Path) -> Result<(), Fail> {
+    let base = load_input(input)?;
+    let kinks = if kinks.is_empty() { vec![base.thresholds.kink_deg] } else { kinks.to_vec() };
+    let divs = if divergences.is_empty() { vec![base.thresholds.divergence_mm] } else { divergences.to_vec() };
+    const TYPES: [&str; 7] = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic", "custom"];
+    let mut csv = String::from("kink_deg,divergence_mm,total_cost,all_custom_cost,savings,molds,panels");
+    for t in TYPES {
+        csv.push_str(&format!(",molds_{t},panels_{t}"));
+    }
+    csv.push_str(",max_kink_deg,max_divergence_mm,max_deviation_mm,valid,seconds\n");
+    let options = Options::from_project(&base)?;
+    let total = kinks.len() * divs.len();
+    for (n, (k, d)) in kinks.iter().flat_map(|k| divs.iter().map(move |d| (k, d))).enumerate() {
+        let mut p = base.clone();
+        p.thresholds.kink_deg = *k;
+        p.thresholds.divergence_mm = *d;
+        eprintln!("sweep {}/{total}: kink {k}°, divergence {d} mm", n + 1);
+        let mut bar = Bar::new();
+        let r = solve::solve(&p, &options, &mut bar)?.report;
+        bar.0.finish_and_clear();
+        let get = |m: &std::collections::BTreeMap<String, usize>, t: &str| m.get(t).copied().unwrap_or(0);
+        csv.push_str(&format!("{k},{d},{},{},{},{},{}", r.total_cost, r.all_custom_cost, r.savings, r.molds.len(), r.panels.len()));
+        for t in TYPES {
+            csv.push_str(&format!(",{},{}", get(&r.summary.molds_by_type, t), get(&r.summary.panels_by_type, t)));
+        }
+        csv.push_str(&format!(",{},{},{},{},{}\n", r.summary.max_kink_deg, r.summary.max_divergence_mm, r.summary.max_deviation_mm, r.valid, r.seconds["total"]));
+    }
+    write_atomic(out, csv.as_bytes())
 }
 
 fn run_example(name: &str, out: &Path) -> Result<(), Fail> {
