@@ -54,3 +54,23 @@ fn local_baseline_on_exact_surfaces() {
     let r = run(&analytic::plane(6.0, 4.0, 6, 4), Method::Local);
     assert!(r.panels.iter().all(|p| p.kind == "plane"));
 }
+
+#[test]
+fn local_baseline_on_a_torus_band_gives_tori_with_the_true_radii() {
+    let r = run(&analytic::torus_band(20.0, 5.0, 0.4, 0.8, 8, 2), Method::Local);
+    assert!(r.panels.iter().all(|p| p.kind == "torus"), "{:?}", r.summary.panels_by_type);
+    for m in &r.molds {
+        assert!((m.params["major"] - 20.0).abs() < 0.02 * 20.0, "major {}", m.params["major"]);
+        assert!((m.params["minor"] - 5.0).abs() < 0.02 * 5.0, "minor {}", m.params["minor"]);
+    }
+}
+
+#[test]
+fn cone_patch_gives_one_cone_mold() {
+    let p = analytic::cone(0.5, 20.0, 28.0, 0.6, 6, 3);
+    let r = run(&p, Method::Solve);
+    assert!(r.valid);
+    assert_eq!(r.molds.len(), 1, "molds {:?}", r.summary.molds_by_type);
+    assert_eq!(r.molds[0].kind, "cone");
+    assert!((r.molds[0].params["half_angle_deg"] - 0.5f64.to_degrees()).abs() < 0.5, "{:?}", r.molds[0].params);
+}
