@@ -1,0 +1,384 @@
+//! Property tests (proptest, small case counts):
+//! - fits and registrations are invariant under rigid motions of their input;
+//! - seam metrics (divergence |p_i − p_j|, kink ∠(n_i, n_j)) do not depend on which panel of a
+//!   seam is i and which is j — neither in `quality::metrics::evaluate` (the layout's faces
+//!   renumbered) nor in `quality::check` (a report's seams with i and j swapped);
+//! - a report survives save → load → check unchanged.
+
+use glam::{DMat3, DVec3};
+use proptest::prelude::*;
+
+use paneling::analytic;
+use paneling::io::project::Project;
+use paneling::io::report::Report;
+use paneling::molds::synth::{patch, patch_with, Lcg, Patch};
+use paneling::molds::{fit_local, project_world, register, Fit, MoldType, Motion, Shape, Sym};
+use paneling::problem::Problem;
+use paneling::quality::check::check;
+use paneling::quality::metrics::evaluate;
+use paneling::solution::{Mold, Panel, Paneling};
+use paneling::solve::{solve, Method, NoProgress, Options};
+
+const ANALYTIC: [MoldType; 6] =
+    [MoldType::Plane, MoldType::Cylinder, MoldType::Cone, MoldType::Paraboloid, MoldType::Torus, MoldType::Cubic];
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig { cases, max_shrink_iters: 64, ..ProptestConfig::default() }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rigid-motion invariance of fits and registrations.
+
+/// A random shape of `kind` and the mold-space centre of a 2 m patch on it.
+fn random_shape(kind: MoldType, rng: &mut Lcg) -> (Shape, DVec3) {
+    match kind {
+        MoldType::Plane => (Shape::new(kind, &[]), DVec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), 0.0)),
+        MoldType::Cylinder => {
+            let r = rng.range(2.0, 20.0);
+            (Shape::new(kind, &[r]), DVec3::new(0.0, rng.range(-5.0, 5.0), r))
+        }
+        MoldType::Cone => {
+            let deg: f64 = rng.range(15.0, 75.0);
+            let s0 = rng.range(3.0, 15.0) / deg.to_radians().sin();
+            let (sa, ca) = deg.to_radians().sin_cos();
+            (Shape::new(kind, &[deg]), DVec3::new(s0 * sa, 0.0, s0 * ca))
+        }
+        MoldType::Paraboloid => {
+            let a = rng.sign() * rng.range(0.02, 0.3);
+            let b = rng.sign() * rng.range(0.02, 0.3);
+            let (x0, y0) = (rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+            (Shape::new(kind, &[a, b]), DVec3::new(x0, y0, 0.5 * (a * x0 * x0 + b * y0 * y0)))
+        }
+        MoldType::Torus => {
+            let r = rng.range(2.0, 6.0);
+            let big = r + rng.range(3.0, 10.0);
+            let v = rng.range(-3.1, 3.1);
+            (Shape::new(kind, &[big, r]), DVec3::new(big + r * v.cos(), 0.0, r * v.sin()))
+        }
+        MoldType::Cubic => {
+            let mut p = [0.0; 6];
+            p[0] = rng.sign() * rng.range(0.02, 0.3);
+            p[1] = rng.sign() * rng.range(0.02, 0.3);
+            for v in &mut p[2..] {
+                *v = rng.range(-0.03, 0.03);
+            }
+            (Shape::new(kind, &p), DVec3::ZERO)
+        }
+        MoldType::Custom => unreachable!(),
+    }
+}
+
+/// Relative distance between parameter vectors, up to the frame symmetries that keep the type
+/// (paraboloid and cubic coefficients are given in a principal frame with 8 choices).
+fn param_err(kind: MoldType, a: &[f64], b: &[f64]) -> f64 {
+    let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
+    let dist = |x: &[f64]| x.iter().zip(a).map(|(p, q)| (p - q) * (p - q)).sum::<f64>().sqrt() / norm;
+    match kind {
+        MoldType::Paraboloid | MoldType::Cubic => Sym::ALL
+            .iter()
+            .map(|s| {
+                let g = |i: usize| b.get(i).copied().unwrap_or(0.0);
+                let u = s.apply(&[g(0), g(1), g(2), g(3), g(4), g(5)]);
+                dist(&u[..b.len()])
+            })
+            .fold(f64::INFINITY, f64::min),
+        _ => dist(b),
+    }
+}
+
+/// Largest difference between `g` applied to the closest points of `a` and the closest points
+/// of `b` to the moved probes: zero when `b` is `a` placed by `g`.
+fn placement_gap(a: &Fit, b: &Fit, g: &Motion, probes: &Patch) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (p, n) in probes.points.iter().zip(&probes.normals) {
+        for off in [-0.05, 0.0, 0.05] {
+            let q = *p + *n * off;
+            let pa = g.to_world(project_world(&a.shape, &a.motion, q).0);
+            let pb = project_world(&b.shape, &b.motion, g.to_world(q)).0;
+            worst = worst.max((pa - pb).length());
+        }
+    }
+    worst
+}
+
+fn motion_strategy() -> impl Strategy<Value = Motion> {
+    (
+        (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+        0.0f64..std::f64::consts::PI,
+        (-50.0f64..50.0, -50.0f64..50.0, -50.0f64..50.0),
+    )
+        .prop_filter_map("a rotation axis", |((ax, ay, az), angle, (tx, ty, tz))| {
+            let axis = DVec3::new(ax, ay, az);
+            (axis.length() > 1e-3).then(|| Motion::new(DMat3::from_axis_angle(axis.normalize(), angle), DVec3::new(tx, ty, tz)))
+        })
+}
+
+/// Samples: a patch of a random mold of `kind` (exact or with 1 mm noise), or a patch of a
+/// sphere (no type fits it exactly), in a random pose.
+fn patch_for(kind: MoldType, seed: u64, noise: bool, sphere: bool) -> Patch {
+    let mut rng = Lcg::new(seed);
+    let pose = Motion::new(DMat3::from_axis_angle(rng.unit_vector(), rng.range(0.0, 3.0)), rng.unit_vector() * rng.range(0.0, 10.0));
+    let spin = rng.range(0.0, 6.28);
+    let noise = if noise { 1e-3 } else { 0.0 };
+    if sphere {
+        let r = rng.range(5.0, 30.0);
+        let centre = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), r);
+        patch_with(paneling::molds::synth::sphere_projection(r), centre, spin, 2.0, 8, &pose, noise, &mut rng)
+    } else {
+        let (shape, c) = random_shape(kind, &mut rng);
+        patch(&shape, c, spin, 2.0, 8, &pose, noise, &mut rng)
+    }
+}
+
+proptest! {
+    #![proptest_config(config(32))]
+
+    /// fit_local on moved samples: the same rms and parameters, and the fit placed by the motion.
+    #[test]
+    fn fit_local_is_invariant_under_rigid_motions(
+        k in 0usize..6, seed in any::<u64>(), noise in any::<bool>(), sphere in prop::bool::weighted(0.25),
+        g in motion_strategy(),
+    ) {
+        let kind = ANALYTIC[k];
+        let p = patch_for(kind, seed, noise, sphere);
+        let q = p.moved(&g);
+        let a = fit_local(kind, &p.samples());
+        let b = fit_local(kind, &q.samples());
+        prop_assert_eq!(a.is_some(), b.is_some());
+        let (Some(a), Some(b)) = (a, b) else { return Ok(()) };
+        prop_assert!((a.rms - b.rms).abs() <= 1e-6 * a.rms.max(b.rms) + 1e-9, "{:?}: rms {} vs {}", kind, a.rms, b.rms);
+        prop_assert!((a.max - b.max).abs() <= 1e-5 * a.max.max(b.max) + 1e-8, "{:?}: max {} vs {}", kind, a.max, b.max);
+        if !noise && !sphere {
+            // Exact data: one answer, so the same parameters and the same placed surface.
+            if !a.shape.params.is_empty() {
+                let e = param_err(kind, &b.shape.params, &a.shape.params);
+                prop_assert!(e <= 1e-6, "{:?}: params {:?} vs {:?} ({})", kind, a.shape.params, b.shape.params, e);
+            }
+            let gap = placement_gap(&a, &b, &g, &p);
+            prop_assert!(gap <= 1e-6, "{:?}: placements differ by {} m", kind, gap);
+        }
+    }
+
+    /// register (cold, and warm from the moved start) on moved samples: the same rms, and the
+    /// registration placed by the motion.
+    #[test]
+    fn register_is_invariant_under_rigid_motions(
+        k in 1usize..6, seed in any::<u64>(), noise in any::<bool>(), g in motion_strategy(),
+    ) {
+        let kind = ANALYTIC[k];
+        let mut rng = Lcg::new(seed);
+        let (shape, c) = random_shape(kind, &mut rng);
+        let pose = Motion::new(DMat3::from_axis_angle(rng.unit_vector(), rng.range(0.0, 3.0)), rng.unit_vector() * rng.range(0.0, 10.0));
+        let p = patch(&shape, c, rng.range(0.0, 6.28), 2.0, 8, &pose, if noise { 1e-3 } else { 0.0 }, &mut rng);
+        let q = p.moved(&g);
+        for warm in [None, Some(pose)] {
+            let a = register(&shape, &p.samples(), warm.as_ref());
+            let moved = warm.map(|m| g.compose(&m));
+            let b = register(&shape, &q.samples(), moved.as_ref());
+            prop_assert_eq!(a.is_some(), b.is_some());
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            prop_assert!((a.rms - b.rms).abs() <= 1e-6 * a.rms.max(b.rms) + 1e-9, "{:?} warm {}: rms {} vs {}", kind, warm.is_some(), a.rms, b.rms);
+            if !noise {
+                let gap = placement_gap(&a, &b, &g, &p);
+                prop_assert!(gap <= 1e-6, "{:?} warm {}: placements differ by {} m", kind, warm.is_some(), gap);
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Seam metrics do not depend on the order of the two panels.
+
+/// A gently double-curved height field over `w × h` with an `nu × nv` layout.
+fn height_field(c: [f64; 4], w: f64, h: f64, nu: usize, nv: usize) -> Project {
+    analytic::grid_project(
+        &move |u, v| {
+            let (x, y) = (u - 0.5, v - 0.5);
+            DVec3::new(x * w, y * h, c[0] * x * x + c[1] * y * y + c[2] * x * y + c[3] * x * x * x)
+        },
+        nu,
+        nv,
+        4,
+    )
+}
+
+/// A paneling where panel f is segment f's own local fit of `kinds[f]` (custom when it has no
+/// fit), and seam curve points are displaced by `offsets` (per edge, per sample).
+fn fitted_paneling(problem: &Problem, kinds: &[MoldType], offsets: Vec<Vec<f64>>) -> Paneling {
+    let mut molds = Vec::new();
+    let mut panels = Vec::new();
+    for (f, seg) in problem.segments.iter().enumerate() {
+        let kind = kinds[f % kinds.len()];
+        let fit = fit_local(kind, &paneling::molds::Samples::new(&seg.points, &seg.normals));
+        let (shape, motion) = match fit {
+            Some(fit) => (fit.shape, fit.motion),
+            None => (Shape::new(MoldType::Custom, &[]), Motion::identity()),
+        };
+        panels.push(Panel { segment: f, mold: molds.len(), motion });
+        molds.push(Mold { shape });
+    }
+    Paneling { molds, panels, offsets, curve_points: None }
+}
+
+/// The same paneling on a project whose faces are renumbered: new face `perm[f]` is old face `f`.
+/// Edges are matched by their vertices; an edge that changes direction has its samples reversed.
+fn renumbered(old: &Problem, new: &Problem, sol: &Paneling, perm: &[usize]) -> Paneling {
+    let n = perm.len();
+    let mut panels: Vec<Option<Panel>> = vec![None; n];
+    for (f, p) in sol.panels.iter().enumerate() {
+        panels[perm[f]] = Some(Panel { segment: perm[f], ..p.clone() });
+    }
+    let mut offsets = vec![Vec::new(); new.layout.edges.len()];
+    for (e, edge) in old.layout.edges.iter().enumerate() {
+        let [a, b] = edge.vertices;
+        let e2 = new.layout.edge(a, b).expect("same edges");
+        let mut o = sol.offsets[e].clone();
+        if new.layout.edges[e2].vertices != [a, b] {
+            o.reverse();
+        }
+        offsets[e2] = o;
+    }
+    Paneling { molds: sol.molds.clone(), panels: panels.into_iter().map(Option::unwrap).collect(), offsets, curve_points: None }
+}
+
+fn kinds_strategy() -> impl Strategy<Value = Vec<MoldType>> {
+    prop::collection::vec(prop::sample::select(vec![
+        MoldType::Plane,
+        MoldType::Cylinder,
+        MoldType::Paraboloid,
+        MoldType::Torus,
+        MoldType::Cubic,
+        MoldType::Custom,
+    ]), 1..5)
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+proptest! {
+    #![proptest_config(config(16))]
+
+    /// `evaluate` gives every seam the same divergences and kinks (and every panel the same
+    /// maxima) when the faces are renumbered, which swaps i and j on the seams whose two faces
+    /// change order.
+    #[test]
+    fn seam_metrics_do_not_depend_on_panel_order(
+        c in prop::array::uniform4(-0.6f64..0.6), w in 2.0f64..8.0, h in 2.0f64..8.0,
+        nu in 2usize..4, nv in 2usize..4, kinds in kinds_strategy(),
+        offset_seed in any::<u64>(), shuffle in any::<bool>(), perm_seed in any::<u64>(),
+    ) {
+        let p = height_field(c, w, h, nu, nv);
+        let problem = Problem::from_project(&p).unwrap();
+        let mut rng = Lcg::new(offset_seed);
+        let offsets: Vec<Vec<f64>> = problem.edges.iter().map(|e| e.curve_points.iter().map(|_| rng.range(-2e-3, 2e-3)).collect()).collect();
+        let sol = fitted_paneling(&problem, &kinds, offsets);
+        // The permutation: reversed (every seam swaps i and j), or a random shuffle.
+        let n = p.layout.faces.len();
+        let mut perm: Vec<usize> = (0..n).rev().collect();
+        if shuffle {
+            let mut r = Lcg::new(perm_seed);
+            for i in (1..n).rev() {
+                perm.swap(i, (r.next_u64() % (i as u64 + 1)) as usize);
+            }
+        }
+        let mut q = p.clone();
+        for (f, face) in p.layout.faces.iter().enumerate() {
+            q.layout.faces[perm[f]] = face.clone();
+        }
+        let problem2 = Problem::from_project(&q).unwrap();
+        let sol2 = renumbered(&problem, &problem2, &sol, &perm);
+        let (a, b) = (evaluate(&problem, &sol), evaluate(&problem2, &sol2));
+        prop_assert_eq!(a.seams.len(), b.seams.len());
+        let mut swapped = 0;
+        for s in &a.seams {
+            let t = b.seams.iter().find(|t| {
+                let mut x = t.vertices;
+                x.sort_unstable();
+                let mut y = s.vertices;
+                y.sort_unstable();
+                x == y
+            }).expect("the seam is there");
+            let (mut div, mut kink) = (t.divergence_mm.clone(), t.kink_deg.clone());
+            if t.vertices != s.vertices {
+                div.reverse();
+                kink.reverse();
+            }
+            let (pi, pj) = (perm[s.panels[0]], perm[s.panels[1]]);
+            prop_assert!(t.panels == [pi, pj] || t.panels == [pj, pi]);
+            if t.panels == [pj, pi] {
+                swapped += 1;
+            }
+            for k in 0..div.len() {
+                prop_assert!(close(s.divergence_mm[k], div[k], 1e-7), "seam {:?} sample {}: divergence {} vs {}", s.vertices, k, s.divergence_mm[k], div[k]);
+                prop_assert!((s.kink_deg[k] - kink[k]).abs() <= 1e-6, "seam {:?} sample {}: kink {} vs {}", s.vertices, k, s.kink_deg[k], kink[k]);
+            }
+        }
+        if !shuffle {
+            prop_assert_eq!(swapped, a.seams.len(), "reversing the faces swaps i and j on every seam");
+        }
+        for (f, pa) in a.panels.iter().enumerate() {
+            let pb = &b.panels[perm[f]];
+            prop_assert!(close(pa.max_divergence_mm, pb.max_divergence_mm, 1e-7));
+            prop_assert!((pa.max_kink_deg - pb.max_kink_deg).abs() <= 1e-6);
+            prop_assert!(close(pa.max_deviation_mm, pb.max_deviation_mm, 1e-7));
+        }
+        prop_assert!(close(a.max_divergence_mm, b.max_divergence_mm, 1e-7));
+        prop_assert!((a.max_kink_deg - b.max_kink_deg).abs() <= 1e-6);
+        prop_assert_eq!(a.violations, b.violations);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reports: the check is symmetric in i and j, and a saved report loads and checks the same.
+
+/// A small exact surface of one of five kinds.
+fn small_project(kind: usize, a: f64, b: f64, nu: usize, nv: usize) -> Project {
+    match kind {
+        0 => analytic::cylinder(4.0 + 8.0 * a, 0.8 + 0.6 * b, 4.0, nu, nv),
+        1 => analytic::sphere_cap(10.0 + 20.0 * a, 3.0 + 3.0 * b, nu, nv),
+        2 => analytic::torus_band(15.0 + 10.0 * a, 4.0 + 2.0 * b, 0.3, 0.6, nu, nv),
+        3 => analytic::cone(0.3 + 0.6 * a, 6.0, 9.0 + 3.0 * b, 0.8, nu, nv),
+        _ => height_field([0.3 * a - 0.15, 0.2 * b - 0.1, 0.1, 0.02], 4.0, 3.0, nu, nv),
+    }
+}
+
+fn same_outcome(a: &paneling::quality::check::CheckOutcome, b: &paneling::quality::check::CheckOutcome) -> Result<(), TestCaseError> {
+    prop_assert_eq!(&a.problems, &b.problems);
+    prop_assert_eq!(a.violations, b.violations);
+    prop_assert!(close(a.max_divergence_mm, b.max_divergence_mm, 1e-9), "divergence {} vs {}", a.max_divergence_mm, b.max_divergence_mm);
+    prop_assert!((a.max_kink_deg - b.max_kink_deg).abs() <= 1e-9, "kink {} vs {}", a.max_kink_deg, b.max_kink_deg);
+    prop_assert!(close(a.max_deviation_mm, b.max_deviation_mm, 1e-9));
+    prop_assert!(close(a.total_cost, b.total_cost, 1e-12));
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(config(16))]
+
+    /// Solve → to_json → from_json gives an equal report and the same check outcome (which
+    /// finds no problem); swapping i and j on every seam of the report changes nothing either.
+    #[test]
+    fn report_survives_save_load_check(
+        kind in 0usize..5, a in 0.0f64..1.0, b in 0.0f64..1.0, nu in 1usize..4, nv in 1usize..3,
+        method in prop::sample::select(vec![Method::Solve, Method::Local, Method::Custom]),
+    ) {
+        let p = small_project(kind, a, b, nu, nv);
+        let out = solve(&p, &Options { method }, &mut NoProgress).unwrap();
+        let problem = Problem::from_project(&p).unwrap();
+        let before = check(&problem, &out.report);
+        prop_assert!(before.problems.is_empty(), "{:?}", before.problems);
+        let json = out.report.to_json();
+        let back = Report::from_json("REPORT.json", json.as_bytes()).unwrap();
+        prop_assert_eq!(&back, &out.report);
+        prop_assert_eq!(back.to_json(), json);
+        same_outcome(&before, &check(&problem, &back))?;
+        // The check measures |p_i − p_j| and ∠(n_i, n_j): the same with i and j swapped.
+        let mut swapped = back.clone();
+        for s in &mut swapped.seams {
+            s.panels.swap(0, 1);
+            std::mem::swap(&mut s.points_i, &mut s.points_j);
+        }
+        same_outcome(&before, &check(&problem, &swapped))?;
+    }
+}
