@@ -237,5 +237,41 @@ pub fn solve_small(data: &[u8]) {
     assert_eq!(out.report.panels.len(), problem.layout.faces.len());
     let back = paneling::io::report::Report::from_json("r.json", out.report.to_json().as_bytes()).expect("report reads back");
     let c = check(&problem, &back);
-    assert!(c.problems.is_empty(), "check of the solver's own report: {:?}", c.problems);
+    let real: Vec<&String> = c.problems.iter().filter(|m| !closest_point_within_rounding(&back, m)).collect();
+    assert!(real.is_empty(), "check of the solver's own report: {real:?}");
+}
+
+/// KNOWN ISSUE in `quality::check` (reported, not changed here): its closest-point test asks
+/// `|(c − p) × n| ≤ 1e-6 |c − p|` with no allowance for rounding, which fails when a panel sits
+/// far from its mold's origin (a nearly flat cone whose apex is 10⁴ panel sizes away: mold
+/// coordinates ~1e7 with |c − p| ~ 1e-4, so one ulp of the mold coordinates is a 1e-5 angle).
+/// This accepts such a complaint when the sideways offset is within 16 ulp of the magnitudes
+/// the projection was computed at (the criterion proposed for `check`); other complaints stand.
+fn closest_point_within_rounding(r: &paneling::io::report::Report, msg: &str) -> bool {
+    use glam::{DMat3, DVec3};
+    use paneling::molds::{MoldType, Shape};
+    // "seam {si} sample {k}: {name} is not the closest point of panel {pid} to the curve point"
+    let parsed = || -> Option<(usize, usize, bool, usize)> {
+        let (si, rest) = msg.strip_prefix("seam ")?.split_once(" sample ")?;
+        let (k, rest) = rest.split_once(": ")?;
+        let (name, rest) = rest.split_once(" is not the closest point of panel ")?;
+        let (pid, _) = rest.split_once(' ')?;
+        Some((si.parse().ok()?, k.parse().ok()?, name == "points_j", pid.parse().ok()?))
+    };
+    let Some((si, k, j, pid)) = parsed() else { return false };
+    let s = &r.seams[si];
+    let c = DVec3::from_array(s.curve_points[k]);
+    let p = DVec3::from_array(if j { s.points_j[k] } else { s.points_i[k] });
+    let panel = &r.panels[pid];
+    let mold = &r.molds[panel.mold];
+    let Some(kind) = MoldType::from_name(&mold.kind) else { return false };
+    let Some(params) = kind.param_names().iter().map(|n| mold.params.get(*n).copied()).collect::<Option<Vec<f64>>>() else {
+        return false;
+    };
+    let rot = DMat3::from_cols_array_2d(&panel.rotation).transpose();
+    let t = DVec3::from_array(panel.translation);
+    let qm = rot.transpose() * (p - t);
+    let (_, n) = Shape::new(kind, &params).project(qm);
+    let sideways = (c - p).cross(rot * n).length();
+    sideways <= 1e-6 * (c - p).length() + 16.0 * f64::EPSILON * (qm.length() + t.length() + p.length())
 }
