@@ -9,6 +9,10 @@ LOG=test-artifacts/logs
 mkdir -p "$LOG"
 fail_stage=""
 
+# One timing load per backend in the test run (the README's median-of-5 figure comes from
+# `PANELING_FIRST_RUNS=5 npm run test:browser`).
+export PANELING_FIRST_RUNS="${PANELING_FIRST_RUNS:-1}"
+
 bash scripts/setup.sh || { echo "setup failed"; echo "0 passed, 1 failed"; exit 1; }
 
 cargo test 2>&1 | tee "$LOG/cargo-test.log"

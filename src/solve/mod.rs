@@ -119,12 +119,16 @@ pub fn solve_problem(
                     lap("depot", &mut seconds);
                     let mut best: Option<(f64, Paneling)> = None;
                     for (round, mut p) in panelings.into_iter().enumerate() {
-                        // Keep the continuous step's result only where it does not add violations.
+                        // The strict round is valid by construction; the relaxed rounds are pulled
+                        // back under the thresholds by the continuous step, kept only where it does
+                        // not add violations.
                         let before = evaluate(problem, &p).violations;
-                        let mut q = p.clone();
-                        continuous::optimise(problem, &mut q, &cont, progress);
-                        if evaluate(problem, &q).violations <= before {
-                            p = q;
+                        if before > 0 {
+                            let mut q = p.clone();
+                            continuous::optimise(problem, &mut q, &cont, progress);
+                            if evaluate(problem, &q).violations <= before {
+                                p = q;
+                            }
                         }
                         lap("continuous", &mut seconds);
                         progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
