@@ -100,6 +100,30 @@ impl Kind for Cubic {
                 break;
             }
         }
+        // Polish: near the foot the decrease of ½|q − p|² drowns in rounding and the line search
+        // stops a step short; plain Newton steps judged by the gradient (q − p ∥ n) finish it.
+        let grad = |x: f64, y: f64, e: &[f64; 6]| {
+            let dz = e[0] - q.z;
+            ((x - q.x) + dz * e[1], (y - q.y) + dz * e[2], dz)
+        };
+        for _ in 0..4 {
+            let (gx, gy, dz) = grad(x, y, &e);
+            let (h11, h12, h22) = (1.0 + e[1] * e[1] + dz * e[3], e[1] * e[2] + dz * e[4], 1.0 + e[2] * e[2] + dz * e[5]);
+            let det = h11 * h22 - h12 * h12;
+            if !(det.abs() > 1e-300) {
+                break;
+            }
+            let (xn, yn) = (x - (h22 * gx - h12 * gy) / det, y - (h11 * gy - h12 * gx) / det);
+            let en = self.eval(xn, yn);
+            let (gxn, gyn, _) = grad(xn, yn, &en);
+            if gxn * gxn + gyn * gyn < gx * gx + gy * gy {
+                x = xn;
+                y = yn;
+                e = en;
+            } else {
+                break;
+            }
+        }
         (DVec3::new(x, y, e[0]), DVec3::new(-e[1], -e[2], 1.0).normalize())
     }
     #[inline]

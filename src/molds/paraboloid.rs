@@ -100,6 +100,26 @@ impl Kind for Paraboloid {
             let y2 = (2.0 * (q.z + mu) - a * x * x) / b;
             y = if y2 > 0.0 { y2.sqrt().copysign(q.y) } else { 0.0 };
         }
+        // Polish with Newton on the foot condition (q − p) ∥ n, judged by its residual: the
+        // multiplier's stopping rule leaves a residual that matters when q is very near.
+        for _ in 0..4 {
+            let dz = 0.5 * (a * x * x + b * y * y) - q.z;
+            let (gx, gy) = ((x - q.x) + dz * a * x, (y - q.y) + dz * b * y);
+            let (h11, h12, h22) = (1.0 + a * a * x * x + dz * a, a * x * b * y, 1.0 + b * b * y * y + dz * b);
+            let det = h11 * h22 - h12 * h12;
+            if !(det.abs() > 1e-300) {
+                break;
+            }
+            let (xn, yn) = (x - (h22 * gx - h12 * gy) / det, y - (h11 * gy - h12 * gx) / det);
+            let dzn = 0.5 * (a * xn * xn + b * yn * yn) - q.z;
+            let (gxn, gyn) = ((xn - q.x) + dzn * a * xn, (yn - q.y) + dzn * b * yn);
+            if gxn * gxn + gyn * gyn < gx * gx + gy * gy {
+                x = xn;
+                y = yn;
+            } else {
+                break;
+            }
+        }
         let p = DVec3::new(x, y, 0.5 * (a * x * x + b * y * y));
         (p, DVec3::new(-a * x, -b * y, 1.0).normalize())
     }
