@@ -4,8 +4,8 @@
 //!
 //! - [`optimize_pq`]: moves the vertices of a quad layout (along F's normal and tangentially,
 //!   within the deviation margin) until every quad is planar — optionally conical — while
-//!   staying close to F and fair ([`pq`], a Levenberg–Marquardt method on a sparse envelope
-//!   Cholesky, [`sparse`]).
+//!   staying close to F and fair ([`pq`]: the model; [`lm`]: Levenberg–Marquardt with an
+//!   augmented Lagrangian on a sparse envelope Cholesky, [`sparse`]).
 //! - [`refine_strips`]: splits every quad into 2^k strips along one edge family ([`strips`]).
 //! - [`pq_solution`], [`strips_solution`]: the result as an ordinary [`Solution`] — one plane
 //!   mold, one planar panel per quad, curve points on the mesh edges, divergence 0 — so reports,
@@ -16,17 +16,19 @@
 //! angles α0..α3 in cyclic order: α0 + α2 = α1 + α3 ([`conical`]).
 
 pub mod conical;
+pub mod lm;
 pub mod mesh;
 pub mod pq;
 pub mod report;
 pub mod sparse;
 pub mod strips;
+pub mod walk;
 
 use glam::DVec3;
 
 use crate::io::project::Project;
 
-pub use pq::optimize_pq;
+pub use lm::optimize_pq;
 pub use report::{planar_paneling, pq_solution, pq_solution_with, rationalised_project, strip_kinks, strips_solution, strips_solution_with};
 pub use strips::{refine_strips, refine_strips_along};
 
@@ -36,20 +38,43 @@ pub use strips::{refine_strips, refine_strips_along};
 pub struct PqOptions {
     /// Also impose the conical angle condition at interior valence-4 vertices.
     pub conical: bool,
-    /// Most Gauss–Newton (linearisation) steps.
+    /// Most Gauss–Newton (linearisation) steps, all stages together.
     pub max_iterations: usize,
+    /// Continuation stages: the planarity and conical weights start at 10^(1 − stages) of
+    /// their value and grow ×10 per stage.
+    pub stages: usize,
     pub w_planarity: f64,
     pub w_conical: f64,
     /// Each vertex's distance to F.
     pub w_close: f64,
-    /// Hinge on the distance to F of vertices, edge midpoints and quad centroids beyond
-    /// `deviation_target` × the deviation margin.
+    /// Inequality on the distance to F of vertices, points at k/m of the edges and an m × m
+    /// bilinear grid in every quad (m = `deviation_grid`): at most `deviation_target` × the
+    /// deviation margin.
     pub w_deviation: f64,
     pub deviation_target: f64,
+    pub deviation_grid: usize,
     /// Tangential movement of each vertex.
     pub w_tangent: f64,
+    /// Movement of boundary vertices across the boundary (and of corners in any tangent
+    /// direction): the outline keeps its shape.
+    pub w_boundary: f64,
+    /// Hinge on quad corner angles below `min_angle_deg` or above 180° − `min_angle_deg`.
+    pub w_angle: f64,
+    pub min_angle_deg: f64,
+    /// The same hinge (weight `w_angle`) on edges shorter than this × their reference length.
+    pub min_edge_ratio: f64,
     /// Second differences of the movement along the mesh polylines.
     pub w_fair: f64,
+    /// Trust region: most movement of a vertex in one step, × the mean edge length.
+    pub max_step: f64,
+    /// Augmented-Lagrangian rounds at full weight, at most.
+    pub al_rounds: usize,
+    /// Target of the relative planarity (diagonal distance over the quad's mean diagonal).
+    pub planarity_tol: f64,
+    /// Target of the conical residual (radians).
+    pub conical_tol: f64,
+    /// Print the progress of each stage and round to stderr.
+    pub trace: bool,
     /// Stop when a step moves no vertex farther than this × the mean edge length.
     pub step_tolerance: f64,
 }
@@ -58,15 +83,26 @@ impl Default for PqOptions {
     fn default() -> Self {
         PqOptions {
             conical: false,
-            max_iterations: 200,
-            w_planarity: 1e6,
-            w_conical: 1e6,
+            max_iterations: 2000,
+            stages: 6,
+            w_planarity: 1e7,
+            w_conical: 1e7,
             w_close: 1.0,
-            w_deviation: 100.0,
-            deviation_target: 0.5,
+            w_deviation: 1e6,
+            deviation_target: 0.8,
+            deviation_grid: 4,
             w_tangent: 0.1,
+            w_boundary: 100.0,
+            w_angle: 1e3,
+            min_angle_deg: 40.0,
+            min_edge_ratio: 0.5,
             w_fair: 0.1,
-            step_tolerance: 1e-10,
+            max_step: 0.05,
+            al_rounds: 50,
+            planarity_tol: 1e-8,
+            conical_tol: 1e-8,
+            step_tolerance: 1e-12,
+            trace: false,
         }
     }
 }

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 
 use glam::{DMat3, DVec3};
 
-use super::pq::optimize_pq;
+use super::lm::optimize_pq;
 use super::strips::refine_strips_along;
 use super::{PqOptions, PqResult};
 use crate::clock::Stopwatch;

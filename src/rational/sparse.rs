@@ -96,6 +96,11 @@ impl Envelope {
         Envelope { n, first, start: start[..n].to_vec(), data, perm }
     }
 
+    /// Scalar size and stored entries (for diagnostics).
+    pub fn size(&self) -> (usize, usize) {
+        (self.n, self.data.len())
+    }
+
     pub fn clear(&mut self) {
         self.data.iter_mut().for_each(|x| *x = 0.0);
     }
