@@ -63,8 +63,10 @@ pub struct PqOptions {
     pub min_angle_deg: f64,
     /// The same hinge (weight `w_angle`) on edges shorter than this × their reference length.
     pub min_edge_ratio: f64,
-    /// Second differences of the movement along the mesh polylines.
+    /// Second differences of the movement along the mesh polylines (over the local edge
+    /// length); of the positions themselves with `fair_absolute`.
     pub w_fair: f64,
+    pub fair_absolute: bool,
     /// Trust region: most movement of a vertex in one step, × the mean edge length.
     pub max_step: f64,
     /// Augmented-Lagrangian rounds at full weight, at most.
@@ -97,6 +99,7 @@ impl Default for PqOptions {
             min_angle_deg: 40.0,
             min_edge_ratio: 0.5,
             w_fair: 0.1,
+            fair_absolute: false,
             max_step: 0.05,
             al_rounds: 50,
             planarity_tol: 1e-8,

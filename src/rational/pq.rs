@@ -104,6 +104,8 @@ pub(crate) struct Model<'a> {
     /// Reference face normals (front side) for the fold check.
     normals0: Vec<DVec3>,
     fair: Vec<[usize; 3]>,
+    /// Per fairness triple, the mean reference length of its two edges.
+    fair_len: Vec<f64>,
     pub scale: f64,
     dev_target: f64,
 }
@@ -187,8 +189,9 @@ impl<'a> Model<'a> {
                 fair.push([a, v, b]);
             }
         }
+        let fair_len = fair.iter().map(|&[a, v, b]| (0.5 * ((x0[a] - x0[v]).length() + (x0[b] - x0[v]).length())).max(1e-9 * scale)).collect();
         let dev_target = opts.deviation_target * problem.deviation_tol();
-        Ok(Model { problem, opts, faces, fans, edges, used, x0, tangents, size0, walker, dev_points, len0, normals0, fair, scale, dev_target })
+        Ok(Model { problem, opts, faces, fans, edges, used, x0, tangents, size0, walker, dev_points, len0, normals0, fair, fair_len, scale, dev_target })
     }
 
     /// Vertex coupling for the sparse factorisation.
@@ -341,13 +344,18 @@ impl<'a> Model<'a> {
                 }
             }
         }
-        let wf = o.w_fair.sqrt() * inv_l;
+        let wf = o.w_fair.sqrt();
         if wf > 0.0 {
-            for &[a, v, b] in &self.fair {
-                let d = (x[a] - self.x0[a]) - 2.0 * (x[v] - self.x0[v]) + (x[b] - self.x0[b]);
+            rows.cur = 6;
+            for (&[a, v, b], &l) in self.fair.iter().zip(&self.fair_len) {
+                // Second difference along the polyline over the local edge length: an angle.
+                let mut d = x[a] - 2.0 * x[v] + x[b];
+                if !o.fair_absolute {
+                    d -= self.x0[a] - 2.0 * self.x0[v] + self.x0[b];
+                }
+                let w = wf / l;
                 for ax in [DVec3::X, DVec3::Y, DVec3::Z] {
-                    rows.cur = 6;
-                    rows.push(d.dot(ax) * wf, &[(a, ax * wf), (v, ax * (-2.0 * wf)), (b, ax * wf)]);
+                    rows.push(d.dot(ax) * w, &[(a, ax * w), (v, ax * (-2.0 * w)), (b, ax * w)]);
                 }
             }
         }

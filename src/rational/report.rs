@@ -13,7 +13,6 @@ use std::collections::BTreeMap;
 use glam::{DMat3, DVec3};
 
 use super::lm::optimize_pq;
-use super::strips::refine_strips_along;
 use super::{PqOptions, PqResult};
 use crate::clock::Stopwatch;
 use crate::geom::layout::polygon_area_vector;
@@ -116,9 +115,12 @@ fn solve_rational(project: &Project, opts: &PqOptions, clock: Stopwatch, mut sec
     Ok((sol, res))
 }
 
-/// Developable strips: the layout refined `k` times in one direction (2^k strips per quad,
-/// see [`super::refine_strips`]), optimised to planar quads and reported; `PqResult::strips`
-/// lists each strip's panels in chain order.
+/// Developable strips (Pottmann et al. 2008): the layout is first optimised to a PQ mesh, that
+/// mesh is refined `k` times in one direction (2^k strips per quad, see
+/// [`super::refine_strips`]; the new vertices start on the coarse edges, so every quad starts
+/// planar) and optimised again with fairness on the positions (`fair_absolute`), so the refined
+/// polylines become smooth curves instead of keeping the coarse mesh's kinks. `PqResult::strips` lists each strip's panels in chain order;
+/// `iterations` counts both optimisations and `max_move` is the larger of their movements.
 pub fn strips_solution(project: &Project, k: usize) -> Result<(Solution, PqResult), Error> {
     strips_solution_with(project, k, None, &PqOptions::default())
 }
@@ -126,12 +128,20 @@ pub fn strips_solution(project: &Project, k: usize) -> Result<(Solution, PqResul
 /// [`strips_solution`] along a chosen edge family (see [`super::refine_strips_along`]).
 pub fn strips_solution_with(project: &Project, k: usize, family: Option<u8>, opts: &PqOptions) -> Result<(Solution, PqResult), Error> {
     let clock = Stopwatch::start();
-    let t = Stopwatch::start();
-    let (refined, strips) = refine_strips_along(project, k, family)?;
     let mut seconds = BTreeMap::new();
+    let t = Stopwatch::start();
+    let coarse = optimize_pq(&Problem::from_project(project)?, opts)?;
+    seconds.insert("coarse".into(), t.seconds());
+    let t = Stopwatch::start();
+    // New vertices on the coarse PQ mesh's edges: every refined quad starts planar (it lies in
+    // its coarse quad); the second optimisation pulls them to F and smooths the polylines.
+    let (refined, strips) = super::strips::refine(&rationalised_project(project, &coarse.vertices), k, family, false)?;
     seconds.insert("refine".into(), t.seconds());
-    let (sol, mut res) = solve_rational(&refined, opts, clock, seconds)?;
+    let fine = PqOptions { fair_absolute: true, ..opts.clone() };
+    let (sol, mut res) = solve_rational(&refined, &fine, clock, seconds)?;
     res.strips = strips;
+    res.iterations += coarse.iterations;
+    res.max_move = res.max_move.max(coarse.max_move);
     Ok((sol, res))
 }
 

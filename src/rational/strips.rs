@@ -28,6 +28,11 @@ pub fn refine_strips(project: &Project, k: usize) -> Result<Project, Error> {
 /// corners 0 → 1; 1: the other; `None`: automatic), and the strips of the refined layout:
 /// per strip its faces in chain order.
 pub fn refine_strips_along(project: &Project, k: usize, family: Option<u8>) -> Result<(Project, Vec<Vec<usize>>), Error> {
+    refine(project, k, family, true)
+}
+
+/// The refinement; `on_surface`: new vertices on F, else on the edges' chords.
+pub(crate) fn refine(project: &Project, k: usize, family: Option<u8>, on_surface: bool) -> Result<(Project, Vec<Vec<usize>>), Error> {
     if k > MAX_REFINE {
         return Err(Error::Usage(format!("--refine {k} is more than {MAX_REFINE} (each quad would become 2^{k} quads)")));
     }
@@ -69,7 +74,8 @@ pub fn refine_strips_along(project: &Project, k: usize, family: Option<u8>) -> R
         for t in 1..m {
             let s = t as f64 / m as f64;
             inner[e].push(out_verts.len() as u32);
-            out_verts.push(surface.closest_smooth(a.lerp(b, s)).point.to_array());
+            let c = a.lerp(b, s);
+            out_verts.push(if on_surface { surface.closest_smooth(c).point } else { c }.to_array());
             for vals in importance.iter_mut().flatten() {
                 let [ia, ib] = edge.vertices.map(|i| vals.get(i as usize).copied().unwrap_or(0.0));
                 vals.push(ia + (ib - ia) * s);
