@@ -3,10 +3,11 @@
 //! network the mesh's own edges, so `paneling check`, the stats table, the histograms and the
 //! viewer work unchanged.
 //!
-//! Curve point k of an edge is its chord point at k/(n−1) from the edge's first vertex. Both
-//! panels of a seam contain the edge (up to the planarity residual), so the closest point of
-//! either panel to a curve point is the point itself and the divergence is 0 by construction;
-//! the kink is the dihedral angle between the two planes.
+//! Curve point k of an edge is its chord point at k/(n−1) from the edge's first vertex, moved
+//! onto the common line of the two panels' planes (by at most the planarity residual, ~1e-8 of
+//! the quad size). Both panels contain it, so the closest point of either panel to a curve point
+//! is the point itself and the divergence is 0 by construction; the kink is the dihedral angle
+//! between the two planes.
 
 use std::collections::BTreeMap;
 
@@ -50,11 +51,32 @@ fn face_plane(problem: &Problem, f: usize) -> (DVec3, DVec3) {
     (n, c)
 }
 
+/// The point nearest to `c` on all the (one or two) planes `n·x = d`.
+fn onto_planes(c: DVec3, planes: &[(DVec3, f64)]) -> DVec3 {
+    match planes {
+        [(n, d)] => c - *n * (n.dot(c) - d),
+        [(n1, d1), (n2, d2)] => {
+            // x = c + α n1 + β n2 on both planes: [1 g; g 1] [α β]ᵀ = [r1 r2]ᵀ.
+            let g = n1.dot(*n2);
+            let det = 1.0 - g * g;
+            let (r1, r2) = (d1 - n1.dot(c), d2 - n2.dot(c));
+            if det > 1e-12 {
+                c + *n1 * ((r1 - g * r2) / det) + *n2 * ((r2 - g * r1) / det)
+            } else {
+                // (Nearly) parallel planes: onto the first, then the second.
+                let x = c + *n1 * r1;
+                x - *n2 * (n2.dot(x) - d2)
+            }
+        }
+        _ => c,
+    }
+}
+
 /// The paneling of a planar-quad layout: one plane mold, one planar panel per face (motion:
 /// z axis the face's plane normal, translation the corners' centroid), and explicit curve
 /// points on the mesh edges.
 pub fn planar_paneling(problem: &Problem) -> Paneling {
-    let panels = (0..problem.layout.faces.len())
+    let panels: Vec<Panel> = (0..problem.layout.faces.len())
         .map(|f| {
             let (n, c) = face_plane(problem, f);
             let pts = problem.layout.face_points(f);
@@ -67,6 +89,10 @@ pub fn planar_paneling(problem: &Problem) -> Paneling {
             Panel { segment: f, mold: 0, motion: Motion::new(DMat3::from_cols(x, y, n), c) }
         })
         .collect();
+    // Chord samples of every edge, moved onto the common line of its panels' planes (by at
+    // most the planarity residual): the closest point of either panel is then the curve point
+    // itself, to rounding, and the divergence is exactly 0.
+    let planes: Vec<(DVec3, f64)> = panels.iter().map(|p: &Panel| (p.motion.rotation.z_axis, p.motion.rotation.z_axis.dot(p.motion.translation))).collect();
     let curve_points = problem
         .layout
         .edges
@@ -75,7 +101,8 @@ pub fn planar_paneling(problem: &Problem) -> Paneling {
         .map(|(e, edge)| {
             let [a, b] = edge.vertices.map(|i| problem.layout.vertices[i as usize]);
             let n = problem.edges[e].curve_points.len();
-            (0..n).map(|k| a.lerp(b, if n > 1 { k as f64 / (n - 1) as f64 } else { 0.5 })).collect()
+            let on: Vec<(DVec3, f64)> = edge.faces.iter().map(|&f| planes[f as usize]).collect();
+            (0..n).map(|k| onto_planes(a.lerp(b, if n > 1 { k as f64 / (n - 1) as f64 } else { 0.5 }), &on)).collect()
         })
         .collect();
     Paneling {
