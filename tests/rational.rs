@@ -160,6 +160,29 @@ fn rational_cylinder_pq_report_checks_with_zero_divergence() {
 }
 
 #[test]
+fn rational_cylinder_strips_are_planar_chains() {
+    let p = analytic::cylinder(8.0, 1.5, 6.0, 12, 6);
+    let (sol, res) = strips_solution(&p, 2).unwrap();
+    let rp = res.project.as_ref().unwrap();
+    assert_eq!(rp.layout.faces.len(), 4 * 72);
+    assert!(planarity(rp, &res.vertices) <= 1e-6, "planarity {}", res.planarity_rel_max);
+    // The strips partition the panels, each a chain of edge-adjacent quads.
+    let mut seen = vec![0; rp.layout.faces.len()];
+    res.strips.iter().flatten().for_each(|&f| seen[f] += 1);
+    assert!(seen.iter().all(|&c| c == 1));
+    for strip in &res.strips {
+        for w in strip.windows(2) {
+            let shared = rp.layout.faces[w[0]].iter().filter(|v| rp.layout.faces[w[1]].contains(v)).count();
+            assert_eq!(shared, 2, "consecutive strip quads share an edge");
+        }
+    }
+    let r = &sol.report;
+    assert!(r.summary.max_divergence_mm < 1e-6 && r.summary.max_deviation_mm <= p.thresholds.deviation_mm);
+    let c = check(&Problem::from_project(rp).unwrap(), r);
+    assert!(c.problems.is_empty(), "check: {:?}", c.problems);
+}
+
+#[test]
 fn rational_facade_pq_conical_and_strips() {
     let p = paneling::datasets::project("facade").unwrap();
     let margin = p.thresholds.deviation_mm;
