@@ -226,14 +226,19 @@ fn run_solve(args: &SolveArgs, run: Run) -> Result<(), Fail> {
             let options = Options { method, ..Options::from_project(&project)? };
             solve::solve(&project, &options, &mut bar)?
         }
-        Run::PlanarQuads { conical } => {
-            let (sol, pq) = paneling::rational::pq_solution(&project, conical)?;
-            eprintln!("planar quads: max planarity {:.3e} (relative {:.2e}) after {} iterations, max move {:.4}", pq.planarity_max, pq.planarity_rel_max, pq.iterations, pq.max_move);
-            sol
-        }
-        Run::Strips { refine } => {
-            let (sol, pq) = paneling::rational::strips_solution(&project, refine)?;
-            eprintln!("strips: max planarity {:.3e} (relative {:.2e}) after {} iterations", pq.planarity_max, pq.planarity_rel_max, pq.iterations);
+        Run::PlanarQuads { .. } | Run::Strips { .. } => {
+            let (sol, pq) = match run {
+                Run::PlanarQuads { conical } => paneling::rational::pq_solution(&project, conical)?,
+                Run::Strips { refine } => paneling::rational::strips_solution(&project, refine)?,
+                Run::Solver(_) => unreachable!("matched above"),
+            };
+            eprintln!("planar faces: max planarity {:.3e} (relative {:.2e}) after {} iterations, max move {:.4}", pq.planarity_max, pq.planarity_rel_max, pq.iterations, pq.max_move);
+            // The rationalised layout differs from the input: `check` needs it, so it goes beside the report.
+            if let Some(p) = &pq.project {
+                let path = args.out.with_extension("project.paneling.json");
+                write_atomic(&path, p.to_json().as_bytes())?;
+                eprintln!("rationalised project (for `paneling check`): {}", path.display());
+            }
             sol
         }
     };
