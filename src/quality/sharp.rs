@@ -1,6 +1,7 @@
 //! Sharp feature detection (SPEC section 4): a seam is sharp when the angle between F's normals
 //! at 1% of the seam's length (at most 5 cm) on either side, the largest over its samples,
-//! exceeds `sharp_auto_deg`.
+//! exceeds `sharp_auto_deg`. The two end samples (layout vertices) are left out of the
+//! maximum: there the sideways probes of a seam that merely ends on a crease straddle it.
 
 use glam::DVec3;
 
@@ -15,7 +16,10 @@ pub fn crease_angle(surface: &Surface, layout: &Layout, e: usize, curve_points: 
     let h = (0.01 * len).min(0.05 / metres_per_unit);
     let t = (b - a) / len.max(1e-300);
     let mut worst: f64 = 0.0;
-    for &c in curve_points {
+    // The end samples are layout vertices, where other seams meet: a crease running through the
+    // vertex (along another seam) is not a crease across this one. Judge the inner samples.
+    let inner = if curve_points.len() >= 3 { &curve_points[1..curve_points.len() - 1] } else { curve_points };
+    for &c in inner {
         let n = surface.closest(c).normal;
         let side = n.cross(t).normalize_or_zero();
         if side == DVec3::ZERO {
