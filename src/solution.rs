@@ -7,6 +7,9 @@ use crate::geom::sampling::normal_on_side;
 use crate::molds::{project_world, MoldType, Motion, Shape};
 use crate::problem::Problem;
 
+/// Below this distance (metres) a curve point counts as lying on an analytic panel.
+const SNAP_M: f64 = 1e-7;
+
 /// One mold of the depot.
 #[derive(Debug, Clone)]
 pub struct Mold {
@@ -73,6 +76,10 @@ impl Paneling {
                 // than 90° over its segment, so the sign is never ambiguous.
                 let (p, n) = project_world(&self.molds[panel.mold].shape, &panel.motion, q);
                 let front = problem.segments[panel.segment].centre_normal;
+                // A point within 0.1 µm of the panel is reported as lying on it: it does (SPEC's
+                // on-surface tolerance is 1 µm), and the direction of a sub-ulp offset c − p is
+                // rounding noise that no closest-point test can judge.
+                let p = if (p - q).length() < SNAP_M / problem.metres_per_unit { q } else { p };
                 (p, if n.dot(front) < 0.0 { -n } else { n })
             }
         }

@@ -67,7 +67,10 @@ fn local_baseline_on_a_torus_band_gives_tori_with_the_true_radii() {
 
 #[test]
 fn cone_patch_gives_one_cone_mold() {
-    let p = analytic::cone(0.5, 20.0, 28.0, 0.6, 6, 3);
+    // Under the glass preset 4 cylinder molds (4 × 1 + 24 × 1.2) undercut one cone mold
+    // (2 + 24 × 1.5), which the solver rightly prefers; without cylinders the cone is the answer.
+    let mut p = analytic::cone(0.5, 6.0, 12.0, 0.8, 6, 4);
+    p.types = ["plane", "cone", "paraboloid", "torus", "cubic"].iter().map(|s| s.to_string()).collect();
     let r = run(&p, Method::Solve);
     assert!(r.valid);
     assert_eq!(r.molds.len(), 1, "molds {:?}", r.summary.molds_by_type);

@@ -15,13 +15,15 @@ pub fn local(problem: &Problem, prep: &Prepared) -> Paneling {
     let mut molds = vec![Mold { shape: Shape::new(MoldType::Plane, &[]) }];
     let mut panels = Vec::new();
     for (f, sf) in prep.fits.iter().enumerate() {
+        // The cheapest acceptable type; between equal prices, the closer fit.
         let mut best: Option<(f64, usize)> = None;
+        let rms = |ti: usize| sf.fits[ti].as_ref().map(|x| x.rms).unwrap_or(f64::INFINITY);
         for (ti, t) in prep.types.iter().enumerate() {
             if sf.bad[ti] > 1.0 {
                 continue;
             }
             let c = problem.costs.panel(t.name()) + if *t == MoldType::Plane { 0.0 } else { problem.costs.mold(t.name()) };
-            if best.is_none_or(|b| c < b.0) {
+            if best.is_none_or(|b| c < b.0 - 1e-12 || (c <= b.0 + 1e-12 && rms(ti) < rms(b.1))) {
                 best = Some((c, ti));
             }
         }
