@@ -22,8 +22,15 @@ use paneling::solve::{solve, Method, NoProgress, Options};
 const ANALYTIC: [MoldType; 6] =
     [MoldType::Plane, MoldType::Cylinder, MoldType::Cone, MoldType::Paraboloid, MoldType::Torus, MoldType::Cubic];
 
+/// `cases` cases from a fixed seed, so that CI is reproducible; set `PROPTEST_RNG_SEED` (and
+/// `PROPTEST_CASES` is ignored: raise `cases` locally) to explore other inputs.
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig { cases, max_shrink_iters: 64, ..ProptestConfig::default() }
+    let rng_seed = if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+        ProptestConfig::default().rng_seed
+    } else {
+        proptest::test_runner::RngSeed::Fixed(0x5eed_2010)
+    };
+    ProptestConfig { cases, max_shrink_iters: 64, rng_seed, ..ProptestConfig::default() }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -144,6 +144,9 @@ pub(crate) fn solve_sym<const M: usize>(a: &[[f64; M]; M], b: &[f64; M], n: usiz
     x
 }
 
+/// Damping of the convergence test's Gauss–Newton step (see [`minimize`]).
+const TEST_DAMPING: f64 = 1e-9;
+
 /// Stopping rules for [`minimize`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Config {
@@ -200,9 +203,13 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
         if !(cur.cost > 1e-300) {
             break;
         }
-        // Converged when even the undamped Gauss–Newton step cannot lower the RMS by `tol`.
+        // Converged when even a (nearly) undamped Gauss–Newton step cannot lower the RMS by
+        // `tol`. The test step keeps a damping of 1e-9 on the Jacobi-scaled system: a
+        // near-gauge direction (a noisy cylinder's turn about its own axis, whose pivot is small
+        // but not zero) would otherwise get a step of 10⁵ rad whose predicted gain is lost to
+        // rounding, and the fit would stop at its start.
         let tol = cfg.tol_abs + cfg.tol_rel * cur.rms();
-        let best = (cur.cost - gain(&cur, &solve(&cur, &x, 0.0)).max(0.0)).max(0.0);
+        let best = (cur.cost - gain(&cur, &solve(&cur, &x, TEST_DAMPING)).max(0.0)).max(0.0);
         let w = cur.wsum.max(1e-300);
         if (cur.cost / w).sqrt() - (best / w).sqrt() <= tol {
             break;
