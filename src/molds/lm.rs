@@ -158,6 +158,10 @@ pub(crate) struct Config {
     pub tol_rel: f64,
     /// Initial damping.
     pub lambda0: f64,
+    /// `(evals, rms)`: give up once `evals` evaluations leave the RMS above `rms` (the cost
+    /// only falls, so a trial that is this far off after that many passes is hopeless; a
+    /// quarter of the solver's trial registrations would otherwise run to `max_eval`).
+    pub give_up: Option<(usize, f64)>,
 }
 
 /// Levenberg–Marquardt: `eval` linearises at a state (normal equations + cost), `apply` adds a
@@ -202,6 +206,11 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
     while evals < cfg.max_eval {
         if !(cur.cost > 1e-300) {
             break;
+        }
+        if let Some((after, rms)) = cfg.give_up {
+            if evals >= after && cur.rms() > rms {
+                break;
+            }
         }
         // Converged when even a (nearly) undamped Gauss–Newton step cannot lower the RMS by
         // `tol`. The test step keeps a damping of 1e-9 on the Jacobi-scaled system: a
@@ -279,7 +288,7 @@ mod tests {
             ne.add(&[1.0], 1, 0.5 * (p[0] - 2.0), 1.0);
             ne
         };
-        let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3 };
+        let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None };
         let (p, _) = minimize([0.0], 1, &cfg, eval, |p, d| Some([(p[0] + d[0]).min(1.0)]), |p, d| (p[0] >= 1.0 && d[0] > 0.0).then_some(0));
         assert_eq!(p[0], 1.0);
     }
@@ -298,7 +307,7 @@ mod tests {
             }
             ne
         };
-        let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3 };
+        let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None };
         let (p, ne) = minimize([1.0, 0.0], 2, &cfg, eval, |p, d| Some([p[0] + d[0], p[1] + d[1]]), |_, _| None);
         assert!((p[0] - 2.0).abs() < 1e-9 && (p[1] + 0.7).abs() < 1e-9, "{p:?}");
         assert!(ne.rms() < 1e-9);

@@ -83,7 +83,7 @@ mod torus;
 pub use fit::{fit_local, fit_local_in_frame};
 pub use frame::{analyze, analyze_points, LocalFrame, Sym};
 pub use motion::Motion;
-pub use register::{register, register_in_frame};
+pub use register::{register, register_in_frame, register_within};
 pub use shared::refit_shared;
 pub use signature::{
     local_coeffs, quick_reject, reach_distance, samples_signature, scale_coeffs, signature,

@@ -27,9 +27,21 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
     ne
 }
 
-/// LM over the motion only.
-pub(crate) fn lm_motion<K: Kind>(k: &K, m: Motion, s: &Samples, centre: DVec3, l: f64, max_eval: usize) -> (Motion, Normal<6>) {
-    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5 };
+/// Evaluations after which a bounded registration ([`register_within`]) whose RMS is still
+/// above its bound gives up.
+const GIVE_UP_AFTER: usize = 8;
+
+/// LM over the motion only; `give_up` as in [`Config::give_up`].
+pub(crate) fn lm_motion<K: Kind>(
+    k: &K,
+    m: Motion,
+    s: &Samples,
+    centre: DVec3,
+    l: f64,
+    max_eval: usize,
+    give_up: Option<(usize, f64)>,
+) -> (Motion, Normal<6>) {
+    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5, give_up };
     minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| {
         let m2 = step_motion(m, dx, centre);
         k.admissible(&m2, s).then_some(m2)
@@ -61,7 +73,18 @@ pub fn register(shape: &Shape, s: &Samples, init: Option<&Motion>) -> Option<Fit
     if !shape.is_valid() {
         return None;
     }
-    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, None, init), custom => None)
+    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, None, init, None), custom => None)
+}
+
+/// [`register`] for a yes/no question ("can this shape come within `rms_bound` of the
+/// samples?"): the LM gives up once a few passes leave the RMS above the bound, and the result
+/// is then the motion reached so far (whose RMS, like its max, is above the bound).
+pub fn register_within(shape: &Shape, s: &Samples, init: Option<&Motion>, rms_bound: f64) -> Option<Fit> {
+    if !shape.is_valid() {
+        return None;
+    }
+    let give_up = Some((GIVE_UP_AFTER, rms_bound));
+    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, None, init, give_up), custom => None)
 }
 
 /// [`register`] with the segment's frame computed once by the caller ([`super::analyze`]), for
@@ -70,17 +93,23 @@ pub fn register_in_frame(shape: &Shape, s: &Samples, frame: &LocalFrame, init: O
     if !shape.is_valid() {
         return None;
     }
-    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, Some(frame), init), custom => None)
+    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, Some(frame), init, None), custom => None)
 }
 
-pub(crate) fn register_k<K: Kind>(k: &K, s: &Samples, frame: Option<&LocalFrame>, init: Option<&Motion>) -> Option<Fit> {
+pub(crate) fn register_k<K: Kind>(
+    k: &K,
+    s: &Samples,
+    frame: Option<&LocalFrame>,
+    init: Option<&Motion>,
+    give_up: Option<(usize, f64)>,
+) -> Option<Fit> {
     let (m, ne) = match init {
         Some(m0) => {
             let (c, l) = match frame {
                 Some(f) => (f.centroid, f.half_size),
                 None => centre_and_size(s),
             };
-            lm_motion(k, *m0, s, c, l, MAX_EVAL)
+            lm_motion(k, *m0, s, c, l, MAX_EVAL, give_up)
         }
         None => {
             let owned;
@@ -91,7 +120,7 @@ pub(crate) fn register_k<K: Kind>(k: &K, s: &Samples, frame: Option<&LocalFrame>
                     &owned
                 }
             };
-            cold(k, s, f)?
+            cold(k, s, f, give_up)?
         }
     };
     let fit = Fit { shape: k.to_shape(), motion: m, rms: ne.rms(), max: ne.max };
@@ -100,7 +129,7 @@ pub(crate) fn register_k<K: Kind>(k: &K, s: &Samples, frame: Option<&LocalFrame>
 
 /// Cold start: score every placement by one cost pass, refine the cheapest, and the runner-up
 /// too when it started below the first one's result.
-fn cold<K: Kind>(k: &K, s: &Samples, f: &LocalFrame) -> Option<(Motion, Normal<6>)> {
+fn cold<K: Kind>(k: &K, s: &Samples, f: &LocalFrame, give_up: Option<(usize, f64)>) -> Option<(Motion, Normal<6>)> {
     let mut starts = Vec::with_capacity(8);
     k.placements(f, &mut starts);
     let (mut best, mut second) = ((f64::INFINITY, None), (f64::INFINITY, None));
@@ -114,10 +143,10 @@ fn cold<K: Kind>(k: &K, s: &Samples, f: &LocalFrame) -> Option<(Motion, Normal<6
         }
     }
     let (c, l) = (f.centroid, f.half_size.max(1e-12));
-    let mut out = lm_motion(k, best.1?, s, c, l, MAX_EVAL);
+    let mut out = lm_motion(k, best.1?, s, c, l, MAX_EVAL, give_up);
     if let Some(m2) = second.1 {
         if second.0 < out.1.cost {
-            let alt = lm_motion(k, m2, s, c, l, MAX_EVAL);
+            let alt = lm_motion(k, m2, s, c, l, MAX_EVAL, give_up);
             if alt.1.cost < out.1.cost {
                 out = alt;
             }

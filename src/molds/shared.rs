@@ -101,7 +101,9 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
             let gain = cost - cost2;
             (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
             lambda = (lambda / 3.0).max(1e-15);
-            if gain <= 1e-13 * cost {
+            // A step that gains under 1e-4 of the cost moves the RMS by under 5e-5 of itself:
+            // nothing a threshold decision can see (exact data still converge quadratically).
+            if gain <= 1e-4 * cost {
                 break;
             }
         } else {

@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use crate::io::error::Error;
-use crate::molds::{fit_local, register, signature, signature_distance, Fit, MoldType, Samples, Shape};
+use crate::molds::{fit_local, register, register_within, signature, signature_distance, Fit, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
 use super::accept::{badness, SegmentSites, Tolerance};
@@ -149,9 +149,11 @@ pub fn coverage(
     let mut out = Vec::new();
     for (_, f) in near {
         let init = fits[f].fits[ti].as_ref().map(|x| &x.motion);
-        // A trial on the thinned samples first: hopeless pairs stop here.
-        let Some(trial) = register(shape, &coarse[f].samples(), init) else { continue };
-        if trial.max > 2.0 * tol.share * tol.divergence {
+        // A trial on the thinned samples first: hopeless pairs stop here (and the trial itself
+        // gives up early once its RMS stays above the bound on its max).
+        let bound = 2.0 * tol.share * tol.divergence;
+        let Some(trial) = register_within(shape, &coarse[f].samples(), init, bound) else { continue };
+        if trial.max > bound {
             continue;
         }
         let s = samples(problem, f);

@@ -7,7 +7,11 @@ use crate::molds::{refit_shared, signature, Fit, MoldType, Motion, Samples, Shap
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
+use std::collections::BTreeMap;
+
 use glam::DVec3;
+
+use crate::clock::Stopwatch;
 
 use crate::geom::sampling::normal_on_side;
 use crate::molds::project_world;
@@ -102,10 +106,21 @@ impl Prepared {
 
 /// Runs the depot search for each prepared threshold share (registrations are made once, with
 /// the loosest share, and re-judged for the others) and returns one paneling per share
-/// (before the continuous and guarantee steps).
-pub fn search(problem: &Problem, preps: &[&Prepared], settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Paneling>, Error> {
+/// (before the continuous and guarantee steps). Adds the seconds spent registering
+/// candidates (`register`), in the discrete cover (`discrete`) and in shared refits with their
+/// registrations (`refit`) to `seconds`.
+pub fn search(
+    problem: &Problem,
+    preps: &[&Prepared],
+    settings: &DepotSettings,
+    progress: &mut dyn Progress,
+    seconds: &mut BTreeMap<String, f64>,
+) -> Result<Vec<Paneling>, Error> {
+    let mut add = |k: &str, t: Stopwatch| *seconds.entry(k.to_string()).or_insert(0.0) += t.seconds();
     let loosest = preps.iter().copied().max_by(|a, b| a.tol.share.total_cmp(&b.tol.share)).expect("at least one share");
+    let t = Stopwatch::start();
     let all = candidates(problem, loosest, settings, progress)?;
+    add("register", t);
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {
         let mut cands: Vec<Candidate> = all
@@ -122,17 +137,24 @@ pub fn search(problem: &Problem, preps: &[&Prepared], settings: &DepotSettings, 
                 (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
             })
             .collect();
+        progress.report("discrete", 0.6);
+        let t = Stopwatch::start();
         let mut assignment = cover(problem, prep, &cands);
+        add("discrete", t);
         for round in 0..settings.refit_rounds {
             if progress.cancelled() {
                 return Err(Error::Cancelled);
             }
             progress.report("refit", 0.6 + 0.1 * round as f64 / settings.refit_rounds as f64);
+            let t = Stopwatch::start();
             let added = refit_round(problem, prep, settings, &mut cands, &assignment);
+            add("refit", t);
             if added == 0 {
                 break;
             }
+            let t = Stopwatch::start();
             assignment = cover(problem, prep, &cands);
+            add("discrete", t);
         }
         out.push(to_paneling(problem, prep, &cands, &assignment));
     }

@@ -115,8 +115,10 @@ pub fn solve_problem(
                     let cont = continuous::ContinuousSettings::default();
                     let relaxed: Vec<depot::Prepared> = settings.schedule.iter().filter(|s| **s != settings.share).map(|s| prep.with_share(problem, *s)).collect();
                     let preps: Vec<&depot::Prepared> = std::iter::once(&prep).chain(relaxed.iter()).collect();
-                    let panelings = depot::search(problem, &preps, &settings, progress)?;
-                    lap("depot", &mut seconds);
+                    lap("fit", &mut seconds);
+                    let panelings = depot::search(problem, &preps, &settings, progress, &mut seconds)?;
+                    // search timed its own stages (register, discrete, refit): restart the lap.
+                    lap("search", &mut BTreeMap::new());
                     let mut best: Option<(f64, Paneling)> = None;
                     for (round, mut p) in panelings.into_iter().enumerate() {
                         // The strict round is valid by construction; the relaxed rounds are pulled
@@ -125,6 +127,7 @@ pub fn solve_problem(
                         let before = evaluate(problem, &p).violations;
                         if before > 0 {
                             let mut q = p.clone();
+                            progress.report("continuous", 0.75);
                             continuous::optimise(problem, &mut q, &cont, progress);
                             if evaluate(problem, &q).violations <= before {
                                 p = q;
