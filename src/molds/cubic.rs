@@ -2,11 +2,14 @@
 //! (SPEC section 2). The most flexible analytic type: its initial guess is the segment's own
 //! cubic height field in its principal frame.
 //!
-//! Closest point: Newton on the 2-D distance function from the vertical foot (q_x, q_y), with a
-//! Gauss–Newton Hessian where Newton's is not positive definite and a backtracking line search.
+//! Closest point: plain Newton from the vertical foot (q_x, q_y) ([`super::foot`], two or three
+//! steps for the near points registrations ask about); where it gives up, Newton on the 2-D
+//! distance function with a Gauss–Newton Hessian where Newton's is not positive definite and a
+//! backtracking line search.
 
 use glam::{DMat3, DVec3};
 
+use super::foot::newton_foot;
 use super::frame::{LocalFrame, Sym};
 use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
 
@@ -31,33 +34,10 @@ impl Cubic {
             b + 2.0 * c12 * x + 6.0 * c03 * y,
         ]
     }
-}
-
-impl Kind for Cubic {
-    const TYPE: MoldType = MoldType::Cubic;
-    const NAME: &'static str = "cubic";
-    const NAMES: &'static [&'static str] = &["a", "b", "c30", "c21", "c12", "c03"];
-    const NP: usize = 6;
-    const DOF: usize = 6;
-
-    fn from_params(p: &[f64]) -> Self {
-        Cubic { p: [p[0], p[1], p[2], p[3], p[4], p[5]] }
-    }
-    fn params(&self) -> [f64; MAX_PARAMS] {
-        self.p
-    }
-    fn valid(&self) -> bool {
-        self.p.iter().all(|v| v.is_finite())
-    }
-    fn stepped(&self, d: &[f64]) -> Self {
-        let mut p = self.p;
-        for (v, dv) in p.iter_mut().zip(d) {
-            *v += dv;
-        }
-        Cubic { p }
-    }
-    #[inline]
-    fn project(&self, q: DVec3) -> (DVec3, DVec3) {
+    /// The robust closest point: Newton on the 2-D distance function from the vertical foot,
+    /// with a Gauss–Newton Hessian where Newton's is not positive definite and a backtracking
+    /// line search, then Newton polish. For points where [`newton_foot`] gives up.
+    fn project_robust(&self, q: DVec3) -> (DVec3, DVec3) {
         let (mut x, mut y) = (q.x, q.y);
         let mut e = self.eval(x, y);
         let phi = |x: f64, y: f64, h: f64| {
@@ -126,6 +106,38 @@ impl Kind for Cubic {
         }
         (DVec3::new(x, y, e[0]), DVec3::new(-e[1], -e[2], 1.0).normalize())
     }
+}
+
+impl Kind for Cubic {
+    const TYPE: MoldType = MoldType::Cubic;
+    const NAME: &'static str = "cubic";
+    const NAMES: &'static [&'static str] = &["a", "b", "c30", "c21", "c12", "c03"];
+    const NP: usize = 6;
+    const DOF: usize = 6;
+
+    fn from_params(p: &[f64]) -> Self {
+        Cubic { p: [p[0], p[1], p[2], p[3], p[4], p[5]] }
+    }
+    fn params(&self) -> [f64; MAX_PARAMS] {
+        self.p
+    }
+    fn valid(&self) -> bool {
+        self.p.iter().all(|v| v.is_finite())
+    }
+    fn stepped(&self, d: &[f64]) -> Self {
+        let mut p = self.p;
+        for (v, dv) in p.iter_mut().zip(d) {
+            *v += dv;
+        }
+        Cubic { p }
+    }
+    #[inline]
+    fn project(&self, q: DVec3) -> (DVec3, DVec3) {
+        match newton_foot(q, |x, y| self.eval(x, y)) {
+            Some((x, y, e)) => (DVec3::new(x, y, e[0]), DVec3::new(-e[1], -e[2], 1.0).normalize()),
+            None => self.project_robust(q),
+        }
+    }
     #[inline]
     fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
         let e = self.eval(p.x, p.y);
@@ -153,6 +165,24 @@ impl Kind for Cubic {
 mod tests {
     use super::super::testkit::check_kind;
     use super::*;
+
+    /// The fast path and the robust projection find the same foot for points near the mold.
+    #[test]
+    fn fast_and_robust_projections_agree() {
+        let k = Cubic { p: [0.3, -0.1, 0.02, -0.015, 0.01, 0.025] };
+        let mut rng = super::super::synth::Lcg::new(5);
+        let mut fast = 0;
+        for _ in 0..2000 {
+            let (x, y) = (rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
+            let e = k.eval(x, y);
+            let n = DVec3::new(-e[1], -e[2], 1.0).normalize();
+            let q = DVec3::new(x, y, e[0]) + n * rng.range(-0.2, 0.2) + rng.unit_vector() * 0.01;
+            let (a, b) = (k.project(q), k.project_robust(q));
+            assert!((a.0 - b.0).length() < 1e-9 && (a.1 - b.1).length() < 1e-9, "{q}: {a:?} vs {b:?}");
+            fast += newton_foot(q, |x, y| k.eval(x, y)).is_some() as usize;
+        }
+        assert!(fast > 1900, "the fast path served {fast} of 2000");
+    }
 
     #[test]
     fn projection_and_gradient() {

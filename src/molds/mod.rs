@@ -61,6 +61,7 @@ macro_rules! with_kind {
 }
 
 
+mod foot;
 pub mod frame;
 mod lm;
 pub mod motion;

@@ -6,9 +6,12 @@
 //! g(μ) = (a x² + b y²)/2 − q_z − μ on the interval where 1 + aμ > 0 and 1 + bμ > 0 (there the
 //! Lagrangian is convex, so that root is the global minimiser). Safeguarded Newton (bisection
 //! when a step leaves the bracket), plus the focal case where the root sits on the boundary.
+//! First, though, plain Newton from the vertical foot ([`super::foot`]): a foot it finds closer
+//! than half the least radius of curvature 1/max(|a|, |b|) is the unique closest point.
 
 use glam::{DMat3, DVec3};
 
+use super::foot::newton_foot;
 use super::frame::LocalFrame;
 use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
 
@@ -39,6 +42,45 @@ impl Kind for Paraboloid {
     }
     #[inline]
     fn project(&self, q: DVec3) -> (DVec3, DVec3) {
+        // Fast path: a Newton foot closer than half the reach 1/max(|a|, |b|) (the least
+        // radius of curvature) is the unique closest point.
+        let (a, b) = (self.a, self.b);
+        if let Some((x, y, e)) = newton_foot(q, |x, y| [0.5 * (a * x * x + b * y * y), a * x, b * y, a, 0.0, b]) {
+            let p = DVec3::new(x, y, e[0]);
+            if (q - p).length() * a.abs().max(b.abs()) < 0.5 {
+                return (p, DVec3::new(-a * x, -b * y, 1.0).normalize());
+            }
+        }
+        self.project_robust(q)
+    }
+    #[inline]
+    fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
+        let nh = DVec3::new(-self.a * p.x, -self.b * p.y, 1.0);
+        let len = nh.length();
+        let s = -side(n, nh) / len;
+        [s * 0.5 * p.x * p.x, s * 0.5 * p.y * p.y, 0.0, 0.0, 0.0, 0.0]
+    }
+    fn fit_candidates(f: &LocalFrame, out: &mut Vec<(Self, Motion)>) {
+        out.push((Paraboloid { a: f.k1, b: f.k2 }, f.place(DVec3::ZERO, DMat3::IDENTITY)));
+    }
+    fn placements(&self, f: &LocalFrame, out: &mut Vec<Motion>) {
+        let sa = if self.a < 0.0 { -1.0 } else { 1.0 };
+        for axis in 0..2 {
+            for sign in [sa, -sa] {
+                out.push(f.orient(axis, sign, false).place(DVec3::ZERO, DMat3::IDENTITY));
+            }
+        }
+    }
+    fn reach(&self, _: &[f64; 6], _: f64) -> [f64; 6] {
+        [0.5 * self.a, 0.5 * self.b, 0.0, 0.0, 0.0, 0.0]
+    }
+}
+
+impl Paraboloid {
+    /// The closest point by the multiplier μ of the foot condition (global: Newton on μ inside
+    /// its bracket, the focal cases from the equation), then Newton polish; for points where
+    /// the fast path gives up.
+    fn project_robust(&self, q: DVec3) -> (DVec3, DVec3) {
         let (a, b) = (self.a, self.b);
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         for k in [a, b] {
@@ -123,33 +165,28 @@ impl Kind for Paraboloid {
         let p = DVec3::new(x, y, 0.5 * (a * x * x + b * y * y));
         (p, DVec3::new(-a * x, -b * y, 1.0).normalize())
     }
-    #[inline]
-    fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
-        let nh = DVec3::new(-self.a * p.x, -self.b * p.y, 1.0);
-        let len = nh.length();
-        let s = -side(n, nh) / len;
-        [s * 0.5 * p.x * p.x, s * 0.5 * p.y * p.y, 0.0, 0.0, 0.0, 0.0]
-    }
-    fn fit_candidates(f: &LocalFrame, out: &mut Vec<(Self, Motion)>) {
-        out.push((Paraboloid { a: f.k1, b: f.k2 }, f.place(DVec3::ZERO, DMat3::IDENTITY)));
-    }
-    fn placements(&self, f: &LocalFrame, out: &mut Vec<Motion>) {
-        let sa = if self.a < 0.0 { -1.0 } else { 1.0 };
-        for axis in 0..2 {
-            for sign in [sa, -sa] {
-                out.push(f.orient(axis, sign, false).place(DVec3::ZERO, DMat3::IDENTITY));
-            }
-        }
-    }
-    fn reach(&self, _: &[f64; 6], _: f64) -> [f64; 6] {
-        [0.5 * self.a, 0.5 * self.b, 0.0, 0.0, 0.0, 0.0]
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::testkit::check_kind;
     use super::*;
+
+    /// The fast path and the global projection find the same foot for points near the mold.
+    #[test]
+    fn fast_and_robust_projections_agree() {
+        let mut rng = super::super::synth::Lcg::new(6);
+        for (a, b) in [(0.3, 0.1), (0.25, -0.2), (-0.15, -0.3), (0.2, 0.0)] {
+            let k = Paraboloid { a, b };
+            for _ in 0..500 {
+                let (x, y) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+                let n = DVec3::new(-a * x, -b * y, 1.0).normalize();
+                let q = DVec3::new(x, y, 0.5 * (a * x * x + b * y * y)) + n * rng.range(-0.5, 0.5) + rng.unit_vector() * 0.01;
+                let (f, r) = (k.project(q), k.project_robust(q));
+                assert!((f.0 - r.0).length() < 1e-9 && (f.1 - r.1).length() < 1e-9, "{q}: {f:?} vs {r:?}");
+            }
+        }
+    }
 
     #[test]
     fn projection_and_gradient() {

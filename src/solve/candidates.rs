@@ -156,6 +156,13 @@ pub fn coverage(
         if trial.max > bound {
             continue;
         }
+        // The trial's own placement, judged on all samples, is often already acceptable;
+        // otherwise the registration on all samples refines it.
+        let b = badness(problem, f, &sites[f], shape, &trial.motion, tol);
+        if b <= 1.0 {
+            out.push((f, trial.motion, b));
+            continue;
+        }
         let s = samples(problem, f);
         if let Some(r) = register(shape, &s, Some(&trial.motion)) {
             let b = badness(problem, f, &sites[f], shape, &r.motion, tol);

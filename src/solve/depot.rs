@@ -36,11 +36,15 @@ pub struct DepotSettings {
     pub refit_rounds: usize,
     /// Threshold shares of the discrete rounds (the first, `share`, is strict).
     pub schedule: &'static [f64],
+    /// The relaxed rounds of `schedule` run only on layouts of at most this many segments:
+    /// each costs as much as the strict round, and they won only on small layouts (the Fig. 7
+    /// strip: 3 molds at a 0.95° max kink instead of 1.6°), never on the built-in datasets.
+    pub relaxed_max_segments: usize,
 }
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8] }
+        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], relaxed_max_segments: 200 }
     }
 }
 

@@ -113,7 +113,12 @@ pub fn solve_problem(
                     // with relaxed shares of the thresholds, pulled back under the thresholds
                     // by the continuous step; the guarantee makes each valid, the cheapest wins.
                     let cont = continuous::ContinuousSettings::default();
-                    let relaxed: Vec<depot::Prepared> = settings.schedule.iter().filter(|s| **s != settings.share).map(|s| prep.with_share(problem, *s)).collect();
+                    let relaxed: Vec<depot::Prepared> = settings
+                        .schedule
+                        .iter()
+                        .filter(|s| **s != settings.share && problem.segments.len() <= settings.relaxed_max_segments)
+                        .map(|s| prep.with_share(problem, *s))
+                        .collect();
                     let preps: Vec<&depot::Prepared> = std::iter::once(&prep).chain(relaxed.iter()).collect();
                     lap("fit", &mut seconds);
                     let panelings = depot::search(problem, &preps, &settings, progress, &mut seconds)?;
