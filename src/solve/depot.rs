@@ -36,6 +36,11 @@ pub struct DepotSettings {
     pub refit_rounds: usize,
     /// Threshold shares of the discrete rounds (the first, `share`, is strict).
     pub schedule: &'static [f64],
+    /// Threshold share at which candidates are generated and registered (then re-judged at
+    /// each round's share): wider than the strict share, because a segment whose own fit only
+    /// meets the looser share still makes a candidate that covers others at the strict one
+    /// (`library`, glass: 3071 against 4096 with candidates at the strict share).
+    pub candidate_share: f64,
     /// The relaxed rounds of `schedule` run only on layouts of at most this many segments:
     /// each costs as much as the strict round, and they won only on small layouts (the Fig. 7
     /// strip: 3 molds at a 0.95° max kink instead of 1.6°), never on the built-in datasets.
@@ -44,7 +49,7 @@ pub struct DepotSettings {
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], relaxed_max_segments: 200 }
+        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], candidate_share: 0.8, relaxed_max_segments: 200 }
     }
 }
 
@@ -108,22 +113,22 @@ impl Prepared {
     }
 }
 
-/// Runs the depot search for each prepared threshold share (registrations are made once, with
-/// the loosest share, and re-judged for the others) and returns one paneling per share
-/// (before the continuous and guarantee steps). Adds the seconds spent registering
+/// Runs the depot search for each prepared threshold share (candidates are generated and
+/// registered once, at `wide`'s share, and re-judged for each round) and returns one paneling
+/// per share (before the continuous and guarantee steps). Adds the seconds spent registering
 /// candidates (`register`), in the discrete cover (`discrete`) and in shared refits with their
 /// registrations (`refit`) to `seconds`.
 pub fn search(
     problem: &Problem,
     preps: &[&Prepared],
+    wide: &Prepared,
     settings: &DepotSettings,
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
 ) -> Result<Vec<Paneling>, Error> {
     let mut add = |k: &str, t: Stopwatch| *seconds.entry(k.to_string()).or_insert(0.0) += t.seconds();
-    let loosest = preps.iter().copied().max_by(|a, b| a.tol.share.total_cmp(&b.tol.share)).expect("at least one share");
     let t = Stopwatch::start();
-    let all = candidates(problem, loosest, settings, progress)?;
+    let all = candidates(problem, wide, settings, progress)?;
     add("register", t);
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {

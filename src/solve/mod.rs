@@ -120,8 +120,17 @@ pub fn solve_problem(
                         .map(|s| prep.with_share(problem, *s))
                         .collect();
                     let preps: Vec<&depot::Prepared> = std::iter::once(&prep).chain(relaxed.iter()).collect();
+                    let wide = relaxed.iter().find(|p| p.tol.share == settings.candidate_share);
+                    let owned;
+                    let wide = match wide {
+                        Some(w) => w,
+                        None => {
+                            owned = prep.with_share(problem, settings.candidate_share.max(settings.share));
+                            &owned
+                        }
+                    };
                     lap("fit", &mut seconds);
-                    let panelings = depot::search(problem, &preps, &settings, progress, &mut seconds)?;
+                    let panelings = depot::search(problem, &preps, wide, &settings, progress, &mut seconds)?;
                     // search timed its own stages (register, discrete, refit): restart the lap.
                     lap("search", &mut BTreeMap::new());
                     let mut best: Option<(f64, Paneling)> = None;
