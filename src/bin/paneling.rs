@@ -45,12 +45,10 @@ enum Cmd {
     Sweep {
         #[command(flatten)]
         input: InputArgs,
-        /// Comma-separated kink thresholds (degrees).
-        #[arg(long = "kink-deg", value_delimiter = ',')]
-        kinks: Vec<f64>,
-        /// Comma-separated divergence thresholds (mm).
-        #[arg(long = "divergence-mm", value_delimiter = ',')]
-        divergences: Vec<f64>,
+        /// Solve every point from scratch (by default a point whose divergence equals the
+        /// previous one's is warm-started from it: fits and registrations are reused).
+        #[arg(long)]
+        cold: bool,
         #[arg(long)]
         out: PathBuf,
     },
@@ -81,10 +79,12 @@ struct InputArgs {
     surface: Option<PathBuf>,
     #[arg(long)]
     layout: Option<PathBuf>,
-    #[arg(long = "kink-deg")]
-    kink_deg: Option<f64>,
-    #[arg(long = "divergence-mm")]
-    divergence_mm: Option<f64>,
+    /// Kink threshold (degrees); `sweep` takes a comma-separated list.
+    #[arg(long = "kink-deg", value_delimiter = ',')]
+    kink_deg: Vec<f64>,
+    /// Divergence threshold (mm); `sweep` takes a comma-separated list.
+    #[arg(long = "divergence-mm", value_delimiter = ',')]
+    divergence_mm: Vec<f64>,
     #[arg(long = "deviation-mm")]
     deviation_mm: Option<f64>,
     /// glass, metal or a cost table JSON file.
@@ -157,10 +157,15 @@ fn load_input(a: &InputArgs) -> Result<Project, Fail> {
         }
         _ => return Err(Fail(2, "give either a project file or both --surface and --layout".into())),
     };
-    if let Some(v) = a.kink_deg {
+    let one = |name: &str, v: &[f64]| match v {
+        [] => Ok(None),
+        [x] => Ok(Some(*x)),
+        _ => Err(Fail(2, format!("--{name} takes one value here (only sweep takes a list), got {}", v.len()))),
+    };
+    if let Some(v) = one("kink-deg", &a.kink_deg)? {
         p.thresholds.kink_deg = v;
     }
-    if let Some(v) = a.divergence_mm {
+    if let Some(v) = one("divergence-mm", &a.divergence_mm)? {
         p.thresholds.divergence_mm = v;
     }
     if let Some(v) = a.deviation_mm {
@@ -308,7 +313,7 @@ impl InputArgs {
     }
     fn empty() -> Self {
         InputArgs {
-            project: None, surface: None, layout: None, kink_deg: None, divergence_mm: None, deviation_mm: None,
+            project: None, surface: None, layout: None, kink_deg: Vec::new(), divergence_mm: Vec::new(), deviation_mm: None,
             costs: None, types: None, sharp_auto_deg: None, seam_samples: None, units: None, seed: None,
         }
     }
@@ -326,15 +331,21 @@ fn run(cli: Cli) -> Result<(), Fail> {
             "strips" => run_solve(&args, Run::Strips { refine }),
             other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature, pq, strips)"))),
         },
-        Cmd::Sweep { input, kinks, divergences, out } => run_sweep(&input, &kinks, &divergences, &out),
+        Cmd::Sweep { input, cold, out } => run_sweep(&input, cold, &out),
         Cmd::Example { name, out } => run_example(&name, &out),
         Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
         Cmd::Bench => Err(Fail(2, "not implemented yet: bench".into())),
     }
 }
 
-fn run_sweep(input: &InputArgs, kinks: &[f64], divergences: &[f64], out: &Path) -> Result<(), Fail> {
-    let base = load_input(input)?;
+fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
+    let (kinks, divergences) = (&input.kink_deg, &input.divergence_mm);
+    for v in kinks.iter().chain(divergences) {
+        if !(v.is_finite() && *v > 0.0) {
+            return Err(Fail(2, format!("sweep: thresholds must be positive numbers, got {v}")));
+        }
+    }
+    let base = load_input(&InputArgs { kink_deg: Vec::new(), divergence_mm: Vec::new(), ..input.clone() })?;
     let kinks = if kinks.is_empty() { vec![base.thresholds.kink_deg] } else { kinks.to_vec() };
     let divs = if divergences.is_empty() { vec![base.thresholds.divergence_mm] } else { divergences.to_vec() };
     const TYPES: [&str; 7] = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic", "custom"];
@@ -345,13 +356,18 @@ fn run_sweep(input: &InputArgs, kinks: &[f64], divergences: &[f64], out: &Path) 
     csv.push_str(",max_kink_deg,max_divergence_mm,max_deviation_mm,valid,seconds\n");
     let options = Options::from_project(&base)?;
     let total = kinks.len() * divs.len();
-    for (n, (k, d)) in kinks.iter().flat_map(|k| divs.iter().map(move |d| (k, d))).enumerate() {
+    let mut warm = None;
+    // Divergence outer, kink inner: consecutive points share a divergence and warm-start.
+    for (n, (d, k)) in divs.iter().flat_map(|d| kinks.iter().map(move |k| (d, k))).enumerate() {
         let mut p = base.clone();
         p.thresholds.kink_deg = *k;
         p.thresholds.divergence_mm = *d;
         eprintln!("sweep {}/{total}: kink {k}°, divergence {d} mm", n + 1);
         let mut bar = Bar::new();
-        let r = solve::solve(&p, &options, &mut bar)?.report;
+        if cold {
+            warm = None;
+        }
+        let r = solve::solve_warm(&p, &options, &mut bar, &mut warm)?.report;
         bar.0.finish_and_clear();
         let get = |m: &std::collections::BTreeMap<String, usize>, t: &str| m.get(t).copied().unwrap_or(0);
         csv.push_str(&format!("{k},{d},{},{},{},{},{}", r.total_cost, r.all_custom_cost, r.savings, r.molds.len(), r.panels.len()));

@@ -122,7 +122,9 @@ pub fn dedup_candidates(fits: &[SegmentFits], ti: usize, merge_radius: f64) -> V
 }
 
 /// Registers `shape` to the segments whose own fit of the same type is within `radius` in
-/// signature space (at most `max_pairs` nearest), keeping those it covers.
+/// signature space (at most `max_pairs` nearest). Returns every pair that passed the trial
+/// registration, with its motion and badness at `tol` (≤ 1: covered): a later solve with
+/// other kink limits re-judges the same motions ([`super::warm`]).
 #[allow(clippy::too_many_arguments)]
 pub fn coverage(
     problem: &Problem,
@@ -166,9 +168,7 @@ pub fn coverage(
         let s = samples(problem, f);
         if let Some(r) = register(shape, &s, Some(&trial.motion)) {
             let b = badness(problem, f, &sites[f], shape, &r.motion, tol);
-            if b <= 1.0 {
-                out.push((f, r.motion, b));
-            }
+            out.push((f, r.motion, b));
         }
     }
     out

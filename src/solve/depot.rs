@@ -41,6 +41,8 @@ pub struct DepotSettings {
     /// meets the looser share still makes a candidate that covers others at the strict one
     /// (`library`, glass: 3071 against 4096 with candidates at the strict share).
     pub candidate_share: f64,
+    /// Refit rounds of a warm re-solve (the cold solve's refits are kept as candidates).
+    pub warm_refit_rounds: usize,
     /// The relaxed rounds of `schedule` run only on layouts of at most this many segments:
     /// each costs as much as the strict round, and they won only on small layouts (the Fig. 7
     /// strip: 3 molds at a 0.95° max kink instead of 1.6°), never on the built-in datasets.
@@ -49,7 +51,7 @@ pub struct DepotSettings {
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], candidate_share: 0.8, relaxed_max_segments: 200 }
+        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], candidate_share: 0.8, warm_refit_rounds: 1, relaxed_max_segments: 200 }
     }
 }
 
@@ -118,6 +120,12 @@ impl Prepared {
 /// per share (before the continuous and guarantee steps). Adds the seconds spent registering
 /// candidates (`register`), in the discrete cover (`discrete`) and in shared refits with their
 /// registrations (`refit`) to `seconds`.
+///
+/// `registered` carries the candidates with all their registrations between solves: empty,
+/// it is filled (a cold solve); filled, registration is skipped and only
+/// `settings.warm_refit_rounds` refit rounds run (a warm re-solve after a kink change). The
+/// refits found here are added to it either way.
+#[allow(clippy::too_many_arguments)]
 pub fn search(
     problem: &Problem,
     preps: &[&Prepared],
@@ -125,42 +133,38 @@ pub fn search(
     settings: &DepotSettings,
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
+    registered: &mut Vec<Candidate>,
 ) -> Result<Vec<Paneling>, Error> {
     let mut add = |k: &str, t: Stopwatch| *seconds.entry(k.to_string()).or_insert(0.0) += t.seconds();
-    let t = Stopwatch::start();
-    let all = candidates(problem, wide, settings, progress)?;
-    add("register", t);
+    let warm = !registered.is_empty();
+    if !warm {
+        let t = Stopwatch::start();
+        *registered = candidates(problem, wide, settings, progress)?;
+        add("register", t);
+    }
+    let rounds = if warm { settings.warm_refit_rounds } else { settings.refit_rounds };
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {
-        let mut cands: Vec<Candidate> = all
-            .iter()
-            .filter_map(|c| {
-                let covers: Vec<_> = c
-                    .covers
-                    .iter()
-                    .filter_map(|(f, m, _)| {
-                        let b = super::accept::badness(problem, *f, &prep.sites[*f], &c.shape, m, &prep.tol);
-                        (b <= 1.0).then_some((*f, *m, b))
-                    })
-                    .collect();
-                (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
-            })
-            .collect();
+        let t = Stopwatch::start();
+        let mut cands: Vec<Candidate> = registered.iter().filter_map(|c| judged(problem, prep, c)).collect();
+        add("judge", t);
         progress.report("discrete", 0.6);
         let t = Stopwatch::start();
         let mut assignment = cover(problem, prep, &cands);
         add("discrete", t);
-        for round in 0..settings.refit_rounds {
+        for round in 0..rounds {
             if progress.cancelled() {
                 return Err(Error::Cancelled);
             }
-            progress.report("refit", 0.6 + 0.1 * round as f64 / settings.refit_rounds as f64);
+            progress.report("refit", 0.6 + 0.1 * round as f64 / rounds as f64);
             let t = Stopwatch::start();
-            let added = refit_round(problem, prep, settings, &mut cands, &assignment);
+            let refits = refit_round(problem, prep, settings, &cands, &assignment);
             add("refit", t);
-            if added == 0 {
+            if refits.is_empty() {
                 break;
             }
+            cands.extend(refits.iter().filter_map(|c| judged(problem, prep, c)));
+            registered.extend(refits);
             let t = Stopwatch::start();
             assignment = cover(problem, prep, &cands);
             add("discrete", t);
@@ -170,7 +174,21 @@ pub fn search(
     Ok(out)
 }
 
-/// Candidate molds with the segments they cover at `prep`'s share.
+/// The candidate with only the pairs it covers at `prep`'s thresholds (None if none).
+fn judged(problem: &Problem, prep: &Prepared, c: &Candidate) -> Option<Candidate> {
+    let covers: Vec<_> = c
+        .covers
+        .iter()
+        .filter_map(|(f, m, _)| {
+            let b = super::accept::badness(problem, *f, &prep.sites[*f], &c.shape, m, &prep.tol);
+            (b <= 1.0).then_some((*f, *m, b))
+        })
+        .collect();
+    (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
+}
+
+/// Candidate molds with the pairs registered at `prep`'s share (judged there; see
+/// [`coverage`]).
 fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
     let mut cands: Vec<Candidate> = Vec::new();
@@ -178,8 +196,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         if t == MoldType::Plane {
             // One flat bed: it covers every segment whose own plane fit is acceptable.
             let covers = (0..prep.fits.len())
-                .filter(|&f| prep.fits[f].bad[ti] <= 1.0)
-                .map(|f| (f, prep.fits[f].fits[ti].as_ref().expect("fit").motion, prep.fits[f].bad[ti]))
+                .filter_map(|f| prep.fits[f].fits[ti].as_ref().map(|fit| (f, fit.motion, prep.fits[f].bad[ti])))
                 .collect();
             cands.push(Candidate { shape: Shape::new(MoldType::Plane, &[]), type_index: ti, sig: [0.0; 6], covers });
             continue;
@@ -189,10 +206,10 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let mut covered = vec![false; prep.fits.len()];
         let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
             let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
-            for (f, _, _) in &covers {
-                covered[*f] = true;
+            for (f, _, b) in &covers {
+                covered[*f] |= *b <= 1.0;
             }
-            if !covers.is_empty() {
+            if covers.iter().any(|(_, _, b)| *b <= 1.0) {
                 cands.push(Candidate { shape, type_index: ti, sig, covers });
             }
         };
@@ -228,8 +245,9 @@ fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment 
 }
 
 /// Refits each open non-plane mold over its panels; the refitted shape becomes a new candidate
-/// (registered to its neighbourhood). Returns how many candidates were added.
-fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, cands: &mut Vec<Candidate>, a: &Assignment) -> usize {
+/// (registered to its neighbourhood). Returns the new candidates with all their registrations
+/// (judged at `prep`; each covers at least two segments there).
+fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, cands: &[Candidate], a: &Assignment) -> Vec<Candidate> {
     let delta = problem.divergence_tol();
     let mut groups: Vec<Vec<(usize, Motion)>> = vec![Vec::new(); cands.len()];
     for (s, c) in a.choice.iter().enumerate() {
@@ -253,7 +271,7 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
             trials.push(vec![a, b]);
         }
     }
-    let mut added = 0;
+    let mut added = Vec::new();
     for trial in trials {
         let c = trial[0];
         let group: Vec<(usize, Motion)> = trial.iter().flat_map(|&t| groups[t].iter().copied()).collect();
@@ -268,18 +286,18 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
         // A refit serves its group and its neighbourhood: a short registration list suffices.
         let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse);
-        // The group itself, with the refit's motions, where the wider search missed a member.
+        // The group itself, with the refit's motions, where the wider search missed a member
+        // (or found a worse placement).
         for (k, (s, _)) in group.iter().enumerate() {
-            if !covers.iter().any(|(f, _, _)| f == s) {
-                let b = super::accept::badness(problem, *s, &prep.sites[*s], &shape, &new_motions[k], &prep.tol);
-                if b <= 1.0 {
-                    covers.push((*s, new_motions[k], b));
-                }
+            let b = super::accept::badness(problem, *s, &prep.sites[*s], &shape, &new_motions[k], &prep.tol);
+            match covers.iter_mut().find(|(f, _, _)| f == s) {
+                Some(c) if c.2 > 1.0 && b <= 1.0 => *c = (*s, new_motions[k], b),
+                Some(_) => {}
+                None => covers.push((*s, new_motions[k], b)),
             }
         }
-        if covers.len() >= 2 {
-            cands.push(Candidate { shape, type_index: ti, sig, covers });
-            added += 1;
+        if covers.iter().filter(|(_, _, b)| *b <= 1.0).count() >= 2 {
+            added.push(Candidate { shape, type_index: ti, sig, covers });
         }
     }
     added

@@ -8,6 +8,7 @@ pub mod continuous;
 pub mod depot;
 pub mod discrete;
 pub mod upgrade;
+pub mod warm;
 
 use std::collections::BTreeMap;
 
@@ -20,6 +21,8 @@ use crate::io::report_build::build_report;
 use crate::problem::Problem;
 use crate::quality::metrics::{evaluate, MESH_RESOLUTION};
 use crate::solution::Paneling;
+
+pub use warm::Warm;
 
 /// Progress reporting and cooperative cancellation.
 pub trait Progress {
@@ -79,14 +82,41 @@ pub fn solve(project: &Project, options: &Options, progress: &mut dyn Progress) 
     solve_problem(&problem, options, progress, clock, seconds)
 }
 
+/// [`solve`] warm-started from (and leaving its state in) `warm`: see [`solve_problem_warm`].
+pub fn solve_warm(project: &Project, options: &Options, progress: &mut dyn Progress, warm: &mut Option<Warm>) -> Result<Solution, Error> {
+    let clock = Stopwatch::start();
+    progress.report("load", 0.0);
+    let problem = Problem::from_project(project)?;
+    let mut seconds = BTreeMap::new();
+    seconds.insert("load".to_string(), clock.seconds());
+    solve_problem_warm(&problem, options, progress, clock, seconds, warm)
+}
+
 /// Solves a built problem (callers that keep the problem between runs use this).
 pub fn solve_problem(
     problem: &Problem,
     options: &Options,
     progress: &mut dyn Progress,
     clock: Stopwatch,
-    mut seconds: BTreeMap<String, f64>,
+    seconds: BTreeMap<String, f64>,
 ) -> Result<Solution, Error> {
+    solve_problem_warm(problem, options, progress, clock, seconds, &mut None)
+}
+
+/// [`solve_problem`] warm-started: when `warm` holds the state of a solve of the same input
+/// that differed at most in its kink limits ([`Warm::fits`]), the local fits and registrations
+/// are reused (see [`warm`]); otherwise a cold solve. On success `warm` holds this solve's
+/// state (method `Solve`; other methods leave it empty).
+pub fn solve_problem_warm(
+    problem: &Problem,
+    options: &Options,
+    progress: &mut dyn Progress,
+    clock: Stopwatch,
+    mut seconds: BTreeMap<String, f64>,
+    warm: &mut Option<Warm>,
+) -> Result<Solution, Error> {
+    let kept = warm.take().filter(|w| w.fits(problem));
+    let warm_started = kept.is_some() && options.method == Method::Solve;
     if progress.cancelled() {
         return Err(Error::Cancelled);
     }
@@ -99,7 +129,10 @@ pub fn solve_problem(
     let paneling = match options.method {
         Method::Custom => Paneling::all_custom(problem),
         method => {
-            let prep = depot::prepare(problem, &settings, progress, (0.05, 0.4))?;
+            let (prep, mut registered) = match kept {
+                Some(w) => w.take(problem),
+                None => (depot::prepare(problem, &settings, progress, (0.05, 0.4))?, Vec::new()),
+            };
             lap("fit", &mut seconds);
             match method {
                 Method::Local => {
@@ -130,7 +163,7 @@ pub fn solve_problem(
                         }
                     };
                     lap("fit", &mut seconds);
-                    let panelings = depot::search(problem, &preps, wide, &settings, progress, &mut seconds)?;
+                    let panelings = depot::search(problem, &preps, wide, &settings, progress, &mut seconds, &mut registered)?;
                     // search timed its own stages (register, discrete, refit): restart the lap.
                     lap("search", &mut BTreeMap::new());
                     let mut best: Option<(f64, Paneling)> = None;
@@ -156,14 +189,19 @@ pub fn solve_problem(
                             best = Some((c, p));
                         }
                     }
-                    best.expect("the schedule has at least one round").1
+                    let best = best.expect("the schedule has at least one round").1;
+                    *warm = Some(Warm::new(problem, prep, registered));
+                    best
                 }
             }
         }
     };
     progress.report("verify", 0.95);
     let t = Stopwatch::start();
-    let out = finish(problem, &paneling, &mut seconds, clock);
+    let mut out = finish(problem, &paneling, &mut seconds, clock);
+    if warm_started {
+        out.report.messages.push("warm-started from the previous solve of this input (its fits and registrations re-judged at the new kink limits): a cold solve can differ".into());
+    }
     seconds_add(&mut seconds, "verify", t.seconds());
     progress.report("done", 1.0);
     Ok(out)

@@ -29,6 +29,11 @@ pub struct SolveOptions {
     pub seam_samples: Option<usize>,
     pub sharp_auto_deg: Option<f64>,
     pub seed: Option<u64>,
+    /// Warm-start from this session's previous solve when only the kink threshold changed
+    /// (the page's slider; sweeps and exports solve cold, so that a sweep point re-solves to
+    /// the same paneling).
+    #[serde(default)]
+    pub warm: bool,
 }
 
 /// A summary of the loaded input, for the page.
@@ -63,6 +68,8 @@ pub struct Session {
     files: (String, String),
     pending: Vec<(String, Vec<u8>)>,
     solved: Option<(Project, Solution)>,
+    /// The last solve's state for a warm re-solve.
+    warm: Option<api::Warm>,
 }
 
 fn err(msg: impl std::fmt::Display) -> JsError {
@@ -89,7 +96,7 @@ impl Session {
     #[wasm_bindgen(constructor)]
     pub fn new() -> Session {
         Session { project: None, name: String::new(), source: String::new(), message: String::new(),
-            files: (String::new(), String::new()), pending: Vec::new(), solved: None }
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None }
     }
 
     /// Loads a built-in example; returns the input summary as JSON.
@@ -131,9 +138,12 @@ impl Session {
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        let warm = o.warm;
         apply(&mut p, o)?;
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
-        let (problem, sol) = solve_project(&p, &mut pr)?;
+        let mut cold = None;
+        let state = if warm { &mut self.warm } else { &mut cold };
+        let (problem, sol) = solve_project(&p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
         let g = geometry::build(&p, &problem, &sol);
         let out = Object::new();
@@ -170,7 +180,7 @@ impl Session {
         // The page may show a solution another worker found (a sweep point): solve it here too
         // (the solver is deterministic for a project and seed).
         if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-            let (_, sol) = solve_project(&p, &mut Quiet)?;
+            let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
             self.solved = Some((p, sol));
         }
         let (_, sol) = self.solved.as_ref().expect("solved above");
@@ -213,14 +223,15 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     Ok(())
 }
 
-/// Builds the problem once and solves it, keeping the problem for the render geometry.
-fn solve_project(p: &Project, progress: &mut dyn api::Progress) -> Result<(Problem, Solution), JsError> {
+/// Builds the problem once and solves it (warm-started from `warm` where it fits), keeping
+/// the problem for the render geometry.
+fn solve_project(p: &Project, progress: &mut dyn api::Progress, warm: &mut Option<api::Warm>) -> Result<(Problem, Solution), JsError> {
     let clock = Stopwatch::start();
     let opts = api::Options::from_project(p).map_err(err)?;
     progress.report("load", 0.0);
     let problem = Problem::from_project(p).map_err(err)?;
     let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
-    let sol = api::solve_problem(&problem, &opts, progress, clock, seconds).map_err(err)?;
+    let sol = api::solve_problem_warm(&problem, &opts, progress, clock, seconds, warm).map_err(err)?;
     Ok((problem, sol))
 }
 
@@ -232,6 +243,7 @@ impl Session {
         self.message = message;
         self.files = (files.0.into(), files.1.into());
         self.solved = None;
+        self.warm = None;
     }
 
     fn summary(&self) -> String {
