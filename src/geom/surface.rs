@@ -2,6 +2,7 @@
 //! queries, and the crease-aware smooth normals of SPEC section 2.
 
 use glam::DVec3;
+use parry3d_f64::partitioning::TraversalAction;
 use parry3d_f64::query::{PointQueryWithLocation, Ray, RayCast};
 use parry3d_f64::shape::TriMesh;
 
@@ -162,6 +163,66 @@ impl Surface {
         self.bvh.cast_local_ray(&ray, max_s, true)
     }
 
+    /// Whether the segment `origin + s·dir`, s in (0, max_s), meets F anywhere (any hit, not
+    /// the first, so the traversal stops at the first triangle found). `cache` holds the BVH
+    /// triangle that blocked the previous query (`u32::MAX`: none) and is tried first: sight
+    /// lines from one point to neighbouring eyes are mostly blocked by the same triangle.
+    pub fn segment_blocked(&self, origin: DVec3, dir: DVec3, max_s: f64, cache: &mut u32) -> bool {
+        if (*cache as usize) < self.bvh_map.len() && self.bvh_triangle_hit(*cache, origin, dir, max_s) {
+            return true;
+        }
+        let inv = dir.recip();
+        let mut found = u32::MAX;
+        self.bvh.bvh().traverse(|node| {
+            let aabb = node.aabb();
+            let t1 = (v34(aabb.mins) - origin) * inv;
+            let t2 = (v34(aabb.maxs) - origin) * inv;
+            let lo = t1.min(t2).max_element().max(0.0);
+            let hi = t1.max(t2).min_element().min(max_s);
+            // NaN (a zero direction component on a slab plane) keeps the node: conservative.
+            if lo > hi {
+                return TraversalAction::Prune;
+            }
+            match node.leaf_data() {
+                Some(i) if self.bvh_triangle_hit(i, origin, dir, max_s) => {
+                    found = i;
+                    TraversalAction::EarlyExit
+                }
+                _ => TraversalAction::Continue,
+            }
+        });
+        if found != u32::MAX {
+            *cache = found;
+            return true;
+        }
+        false
+    }
+
+    /// Does the segment `origin + s·dir`, s in (0, max_s), cross BVH triangle `i` (either side)?
+    fn bvh_triangle_hit(&self, i: u32, origin: DVec3, dir: DVec3, max_s: f64) -> bool {
+        let [a, b, c] = self.triangles[self.bvh_map[i as usize] as usize].map(|k| self.vertices[k as usize]);
+        // Möller–Trumbore.
+        let (e1, e2) = (b - a, c - a);
+        let p = dir.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 || !det.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / det;
+        let t = origin - a;
+        let u = t.dot(p) * inv;
+        if !(0.0..=1.0).contains(&u) {
+            return false;
+        }
+        let q = t.cross(e1);
+        let v = dir.dot(q) * inv;
+        if v < 0.0 || u + v > 1.0 {
+            return false;
+        }
+        let s = e2.dot(q) * inv;
+        s > 0.0 && s < max_s
+    }
+
     /// Axis-aligned bounding box.
     pub fn bounds(&self) -> (DVec3, DVec3) {
         let mut lo = DVec3::splat(f64::INFINITY);
@@ -301,5 +362,32 @@ mod tests {
         let h = s.closest(DVec3::new(0.5f64.sin(), 0.5, 0.5f64.cos()) * 1.001);
         let exact = DVec3::new(0.5f64.sin(), 0.0, 0.5f64.cos());
         assert!(h.normal.angle_between(exact) < 2e-3);
+    }
+
+    #[test]
+    fn segment_blocked_agrees_with_the_first_hit_ray_cast() {
+        // A wavy sheet; segments from a deterministic scatter of points above and below it.
+        let s = grid(24, |u, v| DVec3::new(u, v, 0.1 * (7.0 * u).sin() * (5.0 * v).cos()));
+        let mut x = 12345u64;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut blocked, mut cache) = (0, u32::MAX);
+        for _ in 0..4000 {
+            let o = DVec3::new(rnd() * 1.4 - 0.2, rnd() * 1.4 - 0.2, rnd() * 0.6 - 0.3);
+            let e = DVec3::new(rnd() * 1.4 - 0.2, rnd() * 1.4 - 0.2, rnd() * 0.6 - 0.3);
+            let max_s = 0.2 + 0.8 * rnd();
+            let first = s.ray_hit(o, e - o, max_s);
+            // Skip near-grazing cases where the two triangle tests may round differently.
+            if first.is_some_and(|t| (t - max_s).abs() < 1e-9) {
+                continue;
+            }
+            assert_eq!(s.segment_blocked(o, e - o, max_s, &mut cache), first.is_some(), "from {o} to {e}, max_s {max_s}");
+            blocked += first.is_some() as usize;
+        }
+        assert!(blocked > 500 && blocked < 3500, "{blocked} of 4000 blocked");
     }
 }

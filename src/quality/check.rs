@@ -20,6 +20,9 @@ pub struct CheckOutcome {
     pub max_deviation_mm: f64,
     pub violations: usize,
     pub total_cost: f64,
+    /// Recomputed kink (degrees) per sample of each report seam, in report order (empty for a
+    /// seam the check could not follow).
+    pub kink_deg: Vec<Vec<f64>>,
 }
 
 impl CheckOutcome {
@@ -127,6 +130,7 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
     let dev_tol = problem.thresholds.deviation_mm;
     let tiny = 1e-6;
     for (si, s) in report.seams.iter().enumerate() {
+        out.kink_deg.push(Vec::new());
         let Some(e) = problem.layout.edge(s.vertices[0], s.vertices[1]) else {
             bad(format!("seam {si}: ({}, {}) is not a layout edge", s.vertices[0], s.vertices[1]));
             continue;
@@ -165,6 +169,7 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
             }
             let div = (pi - pj).length() / mm;
             let kink = angle_deg(ni, nj);
+            out.kink_deg[si].push(kink);
             let dev = [c, pi, pj].iter().map(|&x| problem.surface.distance(x) / mm).fold(0.0, f64::max);
             let limit = s.kink_limit_deg.as_ref().and_then(|l| l.get(k).copied()).unwrap_or(problem.thresholds.kink_deg);
             out.max_divergence_mm = out.max_divergence_mm.max(div);

@@ -17,6 +17,8 @@ pub fn visibility(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], p: D
     }
     let origin = p + n * (EPS * scale);
     let mut seen = 0usize;
+    // The triangle that blocked the last sight line, per mesh (F first, then the occluders).
+    let mut cache = vec![u32::MAX; 1 + occluders.len()];
     for &e in eyes {
         let d = e - origin;
         if d.dot(n) <= 0.0 {
@@ -24,15 +26,20 @@ pub fn visibility(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], p: D
         }
         // Ray from the point toward the eye: blocked if anything lies in between.
         let max_s = 1.0 - 1e-9;
-        if surface.ray_hit(origin, d, max_s).is_some() {
+        if surface.segment_blocked(origin, d, max_s, &mut cache[0]) {
             continue;
         }
-        if occluders.iter().any(|o| o.ray_hit(origin, d, max_s).is_some()) {
+        if occluders.iter().zip(&mut cache[1..]).any(|(o, c)| o.segment_blocked(origin, d, max_s, c)) {
             continue;
         }
         seen += 1;
     }
     seen as f64 / eyes.len() as f64
+}
+
+/// Visibility of many points at once: `points` holds (point, front normal) pairs.
+pub fn visibility_all(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], points: &[(DVec3, DVec3)], scale: f64) -> Vec<f64> {
+    points.iter().map(|&(p, n)| visibility(surface, occluders, eyes, p, n, scale)).collect()
 }
 
 /// Eye points: the path points raised by `eye_height` along +z.

@@ -1,0 +1,222 @@
+//! The case studies of the extensions (issue 5), printed as markdown tables for the README:
+//!
+//! * `tower`: the Lissajous tower with its sharp line at kink 1° and 3°, and the same surface
+//!   with the line treated as smooth (no sharp edges, no detection) at the same thresholds;
+//! * `library`: the Skipper library, global kink thresholds versus the path 1 and path 2
+//!   importance (kink 1°–6°), laid out like the seed's Fig. 12, with the two claims checked;
+//! * `rays`: the time of the visibility rays for 1 200 panels × 8 seam samples × 200 eye
+//!   points (median of 5).
+//!
+//! `cargo run --release --example extensions -- tower|library|rays`
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+use paneling::clock::Stopwatch;
+use paneling::io::project::Project;
+use paneling::io::report::Report;
+use paneling::problem::Problem;
+use paneling::quality::check::check;
+use paneling::quality::importance::{eye_points, visibility_all};
+use paneling::solve::{solve_problem, Method, NoProgress, Options};
+
+const TYPES: [&str; 7] = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic", "custom"];
+const HEADER: &str = "| molds (plane/cyl/cone/parab/torus/cubic/custom) | panels (same order) | cost | savings vs custom | max div. mm | max kink ° | seconds | valid |";
+
+fn by_type(m: &BTreeMap<String, usize>) -> String {
+    TYPES.iter().map(|t| m.get(*t).map(|n| n.to_string()).unwrap_or_else(|| "-".into())).collect::<Vec<_>>().join("/")
+}
+
+fn cells(r: &Report) -> String {
+    format!(
+        "| {} | {} | {:.1} | {:.1}% | {:.2} | {:.3} | {:.1} | {} |",
+        by_type(&r.summary.molds_by_type), by_type(&r.summary.panels_by_type), r.total_cost, 100.0 * r.savings,
+        r.summary.max_divergence_mm, r.summary.max_kink_deg, r.seconds["total"], r.valid
+    )
+}
+
+/// Builds the problem and solves it; the report's `seconds.total` includes building it
+/// (importance rays included).
+fn run(p: &Project) -> (Problem, Report) {
+    let clock = Stopwatch::start();
+    let problem = Problem::from_project(p).expect("valid project");
+    let mut seconds = BTreeMap::new();
+    seconds.insert("load".to_string(), clock.seconds());
+    let out = solve_problem(&problem, &Options { method: Method::Solve }, &mut NoProgress, clock, seconds).expect("solve");
+    (problem, out.report)
+}
+
+/// Re-verifies a report from the mold equations (what `paneling check` does).
+fn verified(problem: &Problem, r: &Report) -> bool {
+    let c = check(problem, r);
+    if !c.problems.is_empty() {
+        eprintln!("check found: {:?}", &c.problems[..c.problems.len().min(5)]);
+    }
+    c.problems.is_empty() && c.violations == r.summary.violations
+}
+
+fn tower() {
+    let d = paneling::datasets::generate("tower").expect("tower");
+    println!("**tower**, glass costs, divergence {} mm, deviation {} mm ({} panels)\n", d.divergence_mm, d.deviation_mm, d.layout.faces.len());
+    println!("| crease | kink ° {HEADER} max kink on sharp seams ° | violations | check agrees |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut cost = BTreeMap::new();
+    for (label, sharp) in [("sharp", true), ("smooth", false)] {
+        for kink in [1.0, 3.0] {
+            let mut p = d.to_project();
+            p.thresholds.kink_deg = kink;
+            if !sharp {
+                p.layout.sharp_edges.clear();
+                p.sharp_auto_deg = None;
+            }
+            let (problem, r) = run(&p);
+            println!(
+                "| {label} | {kink} {} {:.2} | {} | {} |",
+                cells(&r), r.summary.max_kink_sharp_deg, r.summary.violations, verified(&problem, &r)
+            );
+            cost.insert((label, kink as u32), r.total_cost);
+        }
+    }
+    let c = |l: &'static str, k: u32| cost[&(l, k)];
+    println!();
+    println!("| ratio | value |");
+    println!("|---|---|");
+    println!("| sharp: saving from 1° to 3° (seed: 40%) | {:.1}% |", 100.0 * (1.0 - c("sharp", 3) / c("sharp", 1)));
+    println!("| smooth: saving from 1° to 3° | {:.1}% |", 100.0 * (1.0 - c("smooth", 3) / c("smooth", 1)));
+    println!("| sharp / smooth cost at 1° | {:.3} |", c("sharp", 1) / c("smooth", 1));
+    println!("| sharp / smooth cost at 3° | {:.3} |", c("sharp", 3) / c("smooth", 3));
+}
+
+/// Largest kink at seam samples of importance 1 (non-sharp seams) and how many there are.
+fn kink_where_important(problem: &Problem, r: &Report) -> (usize, f64) {
+    let imp = problem.importance.as_ref().expect("importance");
+    let kinks = check(problem, r).kink_deg;
+    let (mut n, mut worst) = (0usize, 0.0f64);
+    for (s, k) in r.seams.iter().zip(&kinks) {
+        let e = problem.layout.edge(s.vertices[0], s.vertices[1]).expect("seam is an edge");
+        if s.sharp {
+            continue;
+        }
+        for (i, &kk) in k.iter().enumerate() {
+            if imp[e][i] >= 1.0 {
+                n += 1;
+                worst = worst.max(kk);
+            }
+        }
+    }
+    (n, worst)
+}
+
+fn library() {
+    let d = paneling::datasets::generate("library").expect("library");
+    println!("**library**, metal costs, divergence {} mm, deviation {} mm ({} panels)\n", d.divergence_mm, d.deviation_mm, d.layout.faces.len());
+    println!("| kink threshold {HEADER} samples with importance 1 | max kink there ° |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut runs: Vec<(String, Project)> = Vec::new();
+    for kink in [1.0, 3.0] {
+        let mut p = d.to_project();
+        p.thresholds.kink_deg = kink;
+        runs.push((format!("global {kink}°"), p));
+    }
+    for path in [0, 1] {
+        runs.push((format!("path {} (1°–6°)", path + 1), d.to_project_with_path(path).expect("path")));
+    }
+    let mut global1 = f64::NAN;
+    let mut claims = Vec::new();
+    for (label, p) in &runs {
+        let (problem, r) = run(p);
+        let (n, worst) = if problem.importance.is_some() { kink_where_important(&problem, &r) } else { (0, f64::NAN) };
+        let (ns, ws) = if problem.importance.is_some() { (n.to_string(), format!("{worst:.3}")) } else { ("–".into(), "–".into()) };
+        println!("| {label} {} {ns} | {ws} |", cells(&r));
+        if label == "global 1°" {
+            global1 = r.total_cost;
+        }
+        if problem.importance.is_some() {
+            let share = problem.importance.as_ref().unwrap().iter().flatten().filter(|&&i| i >= 1.0).count();
+            claims.push(format!(
+                "- {label}: kink ≤ 1° wherever importance is 1 ({n} seam samples, max {worst:.3}°): **{}**; cost {:.1} lower than global 1° ({global1:.1}): **{}**; valid and re-verified: **{}** ({share} samples of importance 1 in all)",
+                worst <= 1.0 + 1e-6, r.total_cost, r.total_cost < global1, r.valid && verified(&problem, &r)
+            ));
+        }
+    }
+    println!();
+    for c in claims {
+        println!("{c}");
+    }
+}
+
+/// `n` points evenly spaced along a polyline (by arc length).
+fn resample(path: &[DVec3], n: usize) -> Vec<[f64; 3]> {
+    let mut acc = vec![0.0];
+    for w in path.windows(2) {
+        acc.push(acc.last().unwrap() + (w[1] - w[0]).length());
+    }
+    let total = *acc.last().unwrap();
+    (0..n)
+        .map(|k| {
+            let s = total * k as f64 / (n - 1) as f64;
+            let i = acc.partition_point(|&a| a <= s).clamp(1, path.len() - 1);
+            let t = ((s - acc[i - 1]) / (acc[i] - acc[i - 1]).max(1e-12)).clamp(0.0, 1.0);
+            (path[i - 1] + (path[i] - path[i - 1]) * t).to_array()
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn rays() {
+    let d = paneling::datasets::generate("library").expect("library");
+    let problem = Problem::from_project(&d.to_project()).expect("library");
+    let eyes = eye_points(&[resample(&d.paths[0], 200)], paneling::datasets::to_project::EYE_HEIGHT);
+    // Every seam sample with its front normal; 1 200 × 8 of them spread evenly over the surface.
+    let mut all = Vec::new();
+    for (e, edge) in problem.layout.seams() {
+        let centre = problem.segments[edge.faces[0] as usize].fan.centre;
+        for &c in &problem.edges[e].curve_points {
+            all.push((c, paneling::geom::sampling::normal_on_side(&problem.surface, c, centre)));
+        }
+    }
+    let want = 1200 * 8;
+    let pts: Vec<(DVec3, DVec3)> = (0..want).map(|i| all[i * all.len() / want]).collect();
+    let (lo, hi) = problem.surface.bounds();
+    let scale = (hi - lo).length();
+    let front = pts.iter().map(|(p, n)| eyes.iter().filter(|&&e| (e - *p).dot(*n) > 0.0).count()).sum::<usize>();
+    let mut times = Vec::new();
+    let mut seen = 0.0;
+    for _ in 0..5 {
+        let t = Stopwatch::start();
+        let v = visibility_all(&problem.surface, &[], &eyes, &pts, scale);
+        times.push(t.seconds());
+        seen = v.iter().sum::<f64>() / v.len() as f64;
+    }
+    let full = Stopwatch::start();
+    let v = visibility_all(&problem.surface, &[], &eyes, &all, scale);
+    let full_s = full.seconds();
+    println!("| rays | points × eyes | front-facing pairs (rays cast) | F triangles | median of 5, s | min, s | mean visibility |");
+    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| 1 200 panels × 8 seam samples × 200 eyes | {} × {} = {} | {front} | {} | {:.3} | {:.3} | {seen:.3} |",
+        pts.len(), eyes.len(), pts.len() * eyes.len(), problem.surface.triangles.len(), median(times.clone()),
+        times.iter().cloned().fold(f64::INFINITY, f64::min)
+    );
+    println!(
+        "| every seam sample of `library` × 200 eyes (once) | {} × {} = {} | – | {} | {full_s:.3} | – | {:.3} |",
+        all.len(), eyes.len(), all.len() * eyes.len(), problem.surface.triangles.len(), v.iter().sum::<f64>() / v.len() as f64
+    );
+}
+
+fn main() {
+    let mode = std::env::args().nth(1).unwrap_or_default();
+    match mode.as_str() {
+        "tower" => tower(),
+        "library" => library(),
+        "rays" => rays(),
+        _ => {
+            eprintln!("usage: cargo run --release --example extensions -- tower|library|rays");
+            std::process::exit(2);
+        }
+    }
+}
