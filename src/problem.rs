@@ -57,6 +57,12 @@ pub struct Problem {
     pub kink_limits: Option<Vec<Vec<f64>>>,
     /// Importance per seam sample in [0, 1], when the project has importance.
     pub importance: Option<Vec<Vec<f64>>>,
+    /// Divergence limit per seam sample (mm), when the importance settings make it adaptive.
+    pub divergence_limits: Option<Vec<Vec<f64>>>,
+    /// Deviation margin per seam sample (mm), when the importance settings make it adaptive.
+    pub deviation_limits: Option<Vec<Vec<f64>>>,
+    /// Deviation margin per segment interior (mm): the tightest of its edges' samples.
+    pub segment_deviation_limits: Option<Vec<f64>>,
 }
 
 fn units_to_metres(u: &str) -> Option<f64> {
@@ -74,6 +80,20 @@ fn check_threshold(name: &str, v: f64) -> Result<(), Error> {
             format!("{v} must be a positive number")).into());
     }
     Ok(())
+}
+
+/// The (min, max) of an adaptive limit, or None when neither end is given; a missing end is
+/// the global threshold. Both ends positive, min ≤ max.
+fn adaptive_range(name: &str, min: Option<f64>, max: Option<f64>, global: f64) -> Result<Option<(f64, f64)>, Error> {
+    if min.is_none() && max.is_none() {
+        return Ok(None);
+    }
+    let (lo, hi) = (min.unwrap_or(global), max.unwrap_or(global));
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+        return Err(InputError::element("project", format!("importance.{name}_min_mm"), ErrorKind::OutOfRange,
+            format!("{name}_min_mm {lo} and {name}_max_mm {hi} must be positive with min ≤ max (a missing one is the global threshold)")).into());
+    }
+    Ok(Some((lo, hi)))
 }
 
 impl Problem {
@@ -124,7 +144,9 @@ impl Problem {
         let surface = Surface::new("surface", p.surface_vertices(), p.surface.triangles.clone())?;
         let mut layout = Layout::new("layout", p.layout_vertices(), p.layout.faces.clone(), &p.layout.sharp_edges)?;
         let mm = 0.001 / metres_per_unit;
-        let margin = t.deviation_mm * mm;
+        // The loosest deviation margin anywhere (adaptive margins are at most their max).
+        let loosest_dev = p.importance.as_ref().and_then(|i| i.deviation_max_mm).unwrap_or(t.deviation_mm);
+        let margin = loosest_dev * mm;
         // Every layout vertex used by a face must lie within the deviation margin of F.
         let mut used = vec![false; layout.vertices.len()];
         for f in &layout.faces {
@@ -139,7 +161,7 @@ impl Problem {
             let d = surface.distance(v);
             if d > margin {
                 return Err(InputError::element("layout", format!("vertex {i}"), ErrorKind::FarFromSurface,
-                    format!("lies {:.1} mm from the surface, farther than the deviation margin of {} mm", d / mm, t.deviation_mm)).into());
+                    format!("lies {:.1} mm from the surface, farther than the deviation margin of {} mm", d / mm, loosest_dev)).into());
             }
         }
         let n = p.seam_samples;
@@ -192,6 +214,9 @@ impl Problem {
             segments,
             kink_limits: None,
             importance: None,
+            divergence_limits: None,
+            deviation_limits: None,
+            segment_deviation_limits: None,
         })
         .and_then(|mut pr| {
             pr.set_importance(p)?;
@@ -201,7 +226,7 @@ impl Problem {
 
     /// Computes importance and per-sample kink limits from the project's `importance` settings.
     fn set_importance(&mut self, p: &Project) -> Result<(), Error> {
-        use crate::quality::importance::{eye_points, kink_limit, visibility};
+        use crate::quality::importance::{adaptive_limit, eye_points, kink_limit, visibility};
         let Some(imp) = &p.importance else {
             if let Some(v) = &p.importance_values {
                 let imp = crate::io::project::ImportanceJson { importance_values: Some(v.clone()), ..Default::default() };
@@ -254,9 +279,68 @@ impl Problem {
             }).collect()
         };
         self.kink_limits = Some(values.iter().map(|v| v.iter().map(|&i| kink_limit(i, kmin, kmax)).collect()).collect());
-        // The global threshold becomes the loosest limit (for reporting and baselines).
+        let per_sample = |(lo, hi): (f64, f64)| -> Vec<Vec<f64>> { values.iter().map(|v| v.iter().map(|&i| adaptive_limit(i, lo, hi)).collect()).collect() };
+        let t = self.thresholds;
+        if let Some(range) = adaptive_range("divergence", imp.divergence_min_mm, imp.divergence_max_mm, t.divergence_mm)? {
+            self.divergence_limits = Some(per_sample(range));
+        }
+        if let Some(range) = adaptive_range("deviation", imp.deviation_min_mm, imp.deviation_max_mm, t.deviation_mm)? {
+            let limits = per_sample(range);
+            self.segment_deviation_limits = Some(self.layout.face_edges.iter().map(|edges| {
+                edges.iter().flat_map(|&e| limits[e as usize].iter().copied()).fold(f64::INFINITY, f64::min)
+            }).collect());
+            self.deviation_limits = Some(limits);
+        }
         self.importance = Some(values);
         Ok(())
+    }
+
+    /// The divergence limit (model units) at sample `k` of edge `e`.
+    pub fn divergence_limit(&self, e: usize, k: usize) -> f64 {
+        self.divergence_limit_mm(e, k) * self.mm()
+    }
+    /// The divergence limit (mm) at sample `k` of edge `e`.
+    pub fn divergence_limit_mm(&self, e: usize, k: usize) -> f64 {
+        match &self.divergence_limits {
+            Some(l) => l[e][k],
+            None => self.thresholds.divergence_mm,
+        }
+    }
+    /// The deviation margin (model units) at sample `k` of edge `e`.
+    pub fn deviation_limit(&self, e: usize, k: usize) -> f64 {
+        self.deviation_limit_mm(e, k) * self.mm()
+    }
+    /// The deviation margin (mm) at sample `k` of edge `e`.
+    pub fn deviation_limit_mm(&self, e: usize, k: usize) -> f64 {
+        match &self.deviation_limits {
+            Some(l) => l[e][k],
+            None => self.thresholds.deviation_mm,
+        }
+    }
+    /// The deviation margin (model units) inside segment `f`.
+    pub fn segment_deviation_limit(&self, f: usize) -> f64 {
+        self.segment_deviation_limit_mm(f) * self.mm()
+    }
+    /// The deviation margin (mm) inside segment `f`.
+    pub fn segment_deviation_limit_mm(&self, f: usize) -> f64 {
+        match &self.segment_deviation_limits {
+            Some(l) => l[f],
+            None => self.thresholds.deviation_mm,
+        }
+    }
+    /// The loosest divergence limit anywhere (model units).
+    pub fn loosest_divergence(&self) -> f64 {
+        match &self.divergence_limits {
+            Some(l) => l.iter().flatten().copied().fold(0.0, f64::max) * self.mm(),
+            None => self.divergence_tol(),
+        }
+    }
+    /// The loosest deviation margin anywhere (model units).
+    pub fn loosest_deviation(&self) -> f64 {
+        match &self.deviation_limits {
+            Some(l) => l.iter().flatten().copied().fold(0.0, f64::max) * self.mm(),
+            None => self.deviation_tol(),
+        }
     }
 
     /// The kink limit (degrees) at sample `k` of edge `e`.

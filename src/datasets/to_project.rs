@@ -28,7 +28,7 @@ impl Dataset {
             kink_min_deg: 1.0,
             kink_max_deg: 6.0,
             eye_height: EYE_HEIGHT,
-            importance_values: None,
+            ..Default::default()
         });
         Some(p)
     }

@@ -54,6 +54,17 @@ pub struct ImportanceJson {
     /// Explicit per-layout-vertex importance in [0, 1]; replaces the paths when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub importance_values: Option<Vec<f64>>,
+    /// Adaptive divergence (mm): `min` where importance is 1, `max` where it is 0; a missing
+    /// end is the global `thresholds.divergence_mm`; both missing: the global threshold everywhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence_min_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence_max_mm: Option<f64>,
+    /// Adaptive deviation margin (mm), the same way (global `thresholds.deviation_mm` by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deviation_min_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deviation_max_mm: Option<f64>,
 }
 
 fn default_kink_min() -> f64 {

@@ -39,6 +39,9 @@ pub struct PanelEntry {
     pub max_divergence_mm: f64,
     pub max_kink_deg: f64,
     pub max_deviation_mm: f64,
+    /// The deviation margin of the panel's interior points, when deviation is adaptive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deviation_limit_mm: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -49,6 +52,12 @@ pub struct SeamEntry {
     pub sharp_source: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kink_limit_deg: Option<Vec<f64>>,
+    /// Per-sample divergence limits, when divergence is adaptive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence_limit_mm: Option<Vec<f64>>,
+    /// Per-sample deviation margins, when deviation is adaptive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deviation_limit_mm: Option<Vec<f64>>,
     pub curve_points: Vec<[f64; 3]>,
     pub points_i: Vec<[f64; 3]>,
     pub points_j: Vec<[f64; 3]>,

@@ -72,6 +72,7 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
                 max_divergence_mm: e.max_divergence_mm,
                 max_kink_deg: e.max_kink_deg,
                 max_deviation_mm: e.max_deviation_mm,
+                deviation_limit_mm: problem.segment_deviation_limits.as_ref().map(|l| l[p.segment]),
             }
         })
         .collect();
@@ -84,6 +85,8 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
             sharp: s.sharp.is_some(),
             sharp_source: s.sharp.map(|x| x.name().to_string()),
             kink_limit_deg: problem.kink_limits.as_ref().map(|_| s.kink_limit_deg.clone()),
+            divergence_limit_mm: problem.divergence_limits.as_ref().map(|_| s.divergence_limit_mm.clone()),
+            deviation_limit_mm: problem.deviation_limits.as_ref().map(|_| s.deviation_limit_mm.clone()),
             curve_points: s.curve_points.iter().map(|&p| arr(p)).collect(),
             points_i: s.points_i.iter().map(|&p| arr(p)).collect(),
             points_j: s.points_j.iter().map(|&p| arr(p)).collect(),

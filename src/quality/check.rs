@@ -126,8 +126,6 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
     if report.seams.len() != nseams {
         bad(format!("report has {} seams, the layout has {nseams}", report.seams.len()));
     }
-    let div_tol = problem.thresholds.divergence_mm;
-    let dev_tol = problem.thresholds.deviation_mm;
     let tiny = 1e-6;
     for (si, s) in report.seams.iter().enumerate() {
         out.kink_deg.push(Vec::new());
@@ -152,6 +150,23 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         if s.sharp != edge.sharp.is_some() {
             bad(format!("seam {si}: sharp = {} but the inputs say {}", s.sharp, edge.sharp.is_some()));
         }
+        // The limits come from the inputs; a report that lists them must list the same.
+        let reversed = s.vertices[0] != edge.vertices[0];
+        let at = |k: usize| if reversed { n - 1 - k } else { k };
+        let own: [(&str, bool, &Option<Vec<f64>>, &dyn Fn(usize) -> f64); 3] = [
+            ("kink_limit_deg", problem.kink_limits.is_some(), &s.kink_limit_deg, &|k| problem.kink_limit(e, at(k))),
+            ("divergence_limit_mm", problem.divergence_limits.is_some(), &s.divergence_limit_mm, &|k| problem.divergence_limit_mm(e, at(k))),
+            ("deviation_limit_mm", problem.deviation_limits.is_some(), &s.deviation_limit_mm, &|k| problem.deviation_limit_mm(e, at(k))),
+        ];
+        for (name, adaptive, listed, limit) in own {
+            match listed {
+                None if adaptive => bad(format!("seam {si}: {name} is missing (the inputs make it vary per sample)")),
+                Some(l) if l.len() != n || (0..n).any(|k| !close(l[k], limit(k))) => {
+                    bad(format!("seam {si}: {name} differs from the limits the inputs give"));
+                }
+                _ => {}
+            }
+        }
         for k in 0..n {
             let c = v(s.curve_points[k]);
             let (pi, pj) = (v(s.points_i[k]), v(s.points_j[k]));
@@ -171,7 +186,7 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
             let kink = angle_deg(ni, nj);
             out.kink_deg[si].push(kink);
             let dev = [c, pi, pj].iter().map(|&x| problem.surface.distance(x) / mm).fold(0.0, f64::max);
-            let limit = s.kink_limit_deg.as_ref().and_then(|l| l.get(k).copied()).unwrap_or(problem.thresholds.kink_deg);
+            let (limit, div_tol, dev_tol) = (problem.kink_limit(e, at(k)), problem.divergence_limit_mm(e, at(k)), problem.deviation_limit_mm(e, at(k)));
             out.max_divergence_mm = out.max_divergence_mm.max(div);
             out.max_deviation_mm = out.max_deviation_mm.max(dev);
             if !s.sharp {
@@ -187,6 +202,10 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         bad(format!("report has {} interior point lists, expected {nseg}", report.interior_points.len()));
     }
     for (i, pts) in report.interior_points.iter().enumerate().take(nseg) {
+        let dev_tol = problem.segment_deviation_limit_mm(report.panels[i].segment);
+        if report.panels[i].deviation_limit_mm.is_some_and(|l| !close(l, dev_tol)) {
+            bad(format!("panel {i}: deviation_limit_mm differs from the margin the inputs give ({dev_tol} mm)"));
+        }
         if pts.len() < 9 {
             bad(format!("panel {i}: only {} interior points (at least 9)", pts.len()));
         }

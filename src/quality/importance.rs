@@ -1,7 +1,8 @@
 //! Importance (adaptive quality, the seed's section 4.2): the visibility of each seam sample
 //! from access paths — the share of eye points that see it, front-facing and unoccluded by F
 //! or the occluder meshes — or explicit per-layout-vertex values interpolated along the seams.
-//! The kink limit at a point is `kink_max − importance · (kink_max − kink_min)`.
+//! The kink limit at a point is `kink_max − importance · (kink_max − kink_min)`; the optional
+//! adaptive divergence and deviation margins interpolate the same way.
 
 use glam::DVec3;
 
@@ -49,7 +50,13 @@ pub fn eye_points(paths: &[Vec<[f64; 3]>], eye_height: f64) -> Vec<DVec3> {
 
 /// The kink limit for an importance value.
 pub fn kink_limit(importance: f64, kink_min: f64, kink_max: f64) -> f64 {
-    kink_max - importance.clamp(0.0, 1.0) * (kink_max - kink_min)
+    adaptive_limit(importance, kink_min, kink_max)
+}
+
+/// Any adaptive limit (kink, divergence, deviation): `min` at importance 1, `max` at 0, linear
+/// in between.
+pub fn adaptive_limit(importance: f64, min: f64, max: f64) -> f64 {
+    max - importance.clamp(0.0, 1.0) * (max - min)
 }
 
 #[cfg(test)]

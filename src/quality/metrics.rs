@@ -1,5 +1,6 @@
 //! Quality measures (SPEC section 4): divergence, kink angle and deviation per seam sample,
-//! per panel and overall, and validity against the thresholds.
+//! per panel and overall, and validity against the thresholds (each seam sample against its
+//! own limits when they are adaptive; interior points against their segment's margin).
 
 use glam::DVec3;
 
@@ -23,6 +24,8 @@ pub struct SeamEval {
     pub divergence_mm: Vec<f64>,
     pub kink_deg: Vec<f64>,
     pub kink_limit_deg: Vec<f64>,
+    pub divergence_limit_mm: Vec<f64>,
+    pub deviation_limit_mm: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -64,8 +67,6 @@ pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
 /// Evaluates a solution: every seam sample, every panel's interior points.
 pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mm = problem.mm();
-    let div_tol = problem.thresholds.divergence_mm;
-    let dev_tol = problem.thresholds.deviation_mm;
     let np = sol.panels.len();
     let mut panels = vec![PanelEval::default(); np];
     let mut ev = Evaluation::default();
@@ -86,6 +87,8 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             divergence_mm: Vec::with_capacity(n),
             kink_deg: Vec::with_capacity(n),
             kink_limit_deg: Vec::with_capacity(n),
+            divergence_limit_mm: Vec::with_capacity(n),
+            deviation_limit_mm: Vec::with_capacity(n),
         };
         let custom_pair = sol.panel_kind(fi) == MoldType::Custom && sol.panel_kind(fj) == MoldType::Custom;
         let mut worst_custom_kink: f64 = 0.0;
@@ -96,6 +99,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             let div = (pi - pj).length() / mm;
             let kink = angle_deg(ni, nj);
             let limit = problem.kink_limit(e, k);
+            let (div_tol, dev_tol) = (problem.divergence_limit_mm(e, k), problem.deviation_limit_mm(e, k));
             let dev_c = problem.surface.distance(c) / mm;
             let dev_i = problem.surface.distance(pi) / mm;
             let dev_j = problem.surface.distance(pj) / mm;
@@ -129,6 +133,8 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             s.divergence_mm.push(div);
             s.kink_deg.push(kink);
             s.kink_limit_deg.push(limit);
+            s.divergence_limit_mm.push(div_tol);
+            s.deviation_limit_mm.push(dev_tol);
         }
         if worst_custom_kink > 0.0 {
             ev.surface_kinks.push((e, worst_custom_kink));
@@ -138,6 +144,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     // Boundary edges and interiors: deviation only.
     for (i, pe) in panels.iter_mut().enumerate() {
         let seg = &problem.segments[sol.panels[i].segment];
+        let dev_tol = problem.segment_deviation_limit_mm(sol.panels[i].segment);
         for &q in &seg.points[..seg.interior] {
             let (p, _) = sol.project(problem, i, q);
             let dev = problem.surface.distance(p) / mm;
@@ -155,6 +162,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             for k in 0..problem.edges[e as usize].curve_points.len() {
                 let (p, _) = sol.project(problem, i, sol.curve_point(problem, e as usize, k));
                 let dev = problem.surface.distance(p) / mm;
+                let dev_tol = problem.deviation_limit_mm(e as usize, k);
                 if dev > dev_tol + tiny {
                     violations += 1;
                     bad_panels[i] = true;

@@ -29,9 +29,13 @@ pub struct SiteSample {
 #[derive(Debug, Clone)]
 pub struct SegmentSites {
     pub samples: Vec<SiteSample>,
+    /// Allowed distance of interior points from F (model units): the segment's deviation margin.
+    pub deviation_allow: f64,
 }
 
-/// Tolerances for acceptance, in model units and as shares of the thresholds.
+/// Tolerances for acceptance, in model units and as shares of the thresholds. With adaptive
+/// limits, `divergence` and `deviation` are the loosest anywhere (bounds for pruning); the
+/// sites carry each sample's own allowance.
 #[derive(Debug, Clone, Copy)]
 pub struct Tolerance {
     pub share: f64,
@@ -41,7 +45,7 @@ pub struct Tolerance {
 
 impl Tolerance {
     pub fn new(problem: &Problem, share: f64) -> Tolerance {
-        Tolerance { share, divergence: problem.divergence_tol(), deviation: problem.deviation_tol() }
+        Tolerance { share, divergence: problem.loosest_divergence(), deviation: problem.loosest_deviation() }
     }
 }
 
@@ -50,7 +54,6 @@ impl Tolerance {
 /// allowances leave room for a custom neighbour: a custom panel is F itself, whose facets lie
 /// `sag` from the smooth curve point and whose normal differs from the reference by some angle.
 pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize, usize) -> DVec3) -> Vec<SegmentSites> {
-    let delta = tol.divergence;
     // Per edge sample: (reference normal, kink allowance, divergence allowance).
     let per_edge: Vec<Vec<(DVec3, f64, f64)>> = problem
         .layout
@@ -60,8 +63,9 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
         .map(|(e, edge)| {
             problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
                 if !edge.is_seam() {
-                    return (DVec3::Z, f64::INFINITY, tol.deviation);
+                    return (DVec3::Z, f64::INFINITY, problem.deviation_limit(e, k));
                 }
+                let delta = problem.divergence_limit(e, k);
                 let sag = problem.surface.distance(c);
                 // Room for a custom neighbour where one can fit at all (where F's facets alone
                 // break the threshold, a custom neighbour is hopeless and not planned for).
@@ -90,14 +94,14 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
                     samples.push(SiteSample { point: c, normal, kink_allow, div_allow });
                 }
             }
-            SegmentSites { samples }
+            SegmentSites { samples, deviation_allow: problem.segment_deviation_limit(f) }
         })
         .collect()
 }
 
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all
-/// its samples (≤ 1 means accepted).
-pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, tol: &Tolerance) -> f64 {
+/// its samples (≤ 1 means accepted). The allowances come from `sites` (built at `_tol`'s share).
+pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, _tol: &Tolerance) -> f64 {
     let mut worst: f64 = 0.0;
     for s in &sites.samples {
         let (p, n) = project_world(shape, motion, s.point);
@@ -115,7 +119,7 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
     let seg = &problem.segments[f];
     for &q in &seg.points[..seg.interior] {
         let (p, _) = project_world(shape, motion, q);
-        worst = worst.max((p - q).length() / tol.deviation);
+        worst = worst.max((p - q).length() / sites.deviation_allow);
     }
     worst
 }

@@ -1,7 +1,10 @@
 //! The continuous step: with the mold depot and assignment fixed, move every analytic panel
 //! (a rigid twist about its centroid) to minimise a sparse nonlinear least-squares energy:
-//! divergence at seam samples (panels meet each other), kink (their normals agree, weighted
-//! per sample by importance), and closeness to the reference surface (light). Gauss–Newton
+//! divergence at seam samples (panels meet each other), kink (their normals agree), and
+//! closeness to the reference surface (light). Every residual is divided by its own limit, so
+//! with importance the tangent-continuity weight of a sample scales as 1/kink_limit(p)², i.e.
+//! with its importance; no further importance factor (one made "importance 0 everywhere with
+//! kink_max 6°" cost more than a global 6° run, as the same limits must give the same result). Gauss–Newton
 //! with Levenberg damping; the normal equations are block-sparse (6×6 blocks, one per panel,
 //! coupled across seams) and solved matrix-free by block-Jacobi preconditioned conjugate
 //! gradients. Reweighting the samples that exceed their thresholds drives the energy toward
@@ -52,7 +55,6 @@ struct Sample {
     i: usize,
     j: usize,
     sharp: bool,
-    kink_w: f64,
     w_div: f64,
     w_kink: f64,
 }
@@ -81,8 +83,6 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
     if !active.iter().any(|&a| a) {
         return 0.0;
     }
-    let delta = problem.divergence_tol();
-    let dev = problem.deviation_tol();
     let centroids: Vec<DVec3> = (0..np).map(|i| problem.segments[p.panels[i].segment].fan.centre).collect();
     let mut samples = Vec::new();
     for (e, edge) in problem.layout.seams() {
@@ -91,10 +91,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
             continue;
         }
         for k in 0..problem.edges[e].curve_points.len() {
-            // Tangent continuity matters more where the surface is seen.
-            let imp = problem.importance.as_ref().map(|v| v[e][k]).unwrap_or(1.0);
-            let kink_w = 0.25 + 0.75 * imp;
-            samples.push(Sample { e, k, i, j, sharp: edge.sharp.is_some(), kink_w, w_div: 1.0, w_kink: 1.0 });
+            samples.push(Sample { e, k, i, j, sharp: edge.sharp.is_some(), w_div: 1.0, w_kink: 1.0 });
         }
     }
     let mut energy = f64::INFINITY;
@@ -104,7 +101,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
                 return energy;
             }
             progress.report("continuous", 0.75 + 0.15 * (round * settings.iterations + it) as f64 / (settings.rounds * settings.iterations) as f64);
-            let rows = build_rows(problem, p, &samples, &active, &centroids, delta, dev, settings.closeness);
+            let rows = build_rows(problem, p, &samples, &active, &centroids, settings.closeness);
             let e0 = rows.iter().map(|r| r.w * r.r * r.r).sum::<f64>();
             energy = e0;
             let mut lambda = 1e-3;
@@ -112,7 +109,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
             for _ in 0..6 {
                 let x = solve_normal(&rows, np, &active, lambda);
                 let trial = apply(p, &x, &active, &centroids);
-                let e1: f64 = build_rows(problem, &trial, &samples, &active, &centroids, delta, dev, settings.closeness)
+                let e1: f64 = build_rows(problem, &trial, &samples, &active, &centroids, settings.closeness)
                     .iter()
                     .map(|r| r.w * r.r * r.r)
                     .sum();
@@ -134,7 +131,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
             let c = p.curve_point(problem, s.e, s.k);
             let (pi, ni) = p.project(problem, s.i, c);
             let (pj, nj) = p.project(problem, s.j, c);
-            let div = (pi - pj).length() / (delta * 0.9);
+            let div = (pi - pj).length() / (problem.divergence_limit(s.e, s.k) * 0.9);
             let kink = ni.cross(nj).length().atan2(ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
             if div > 1.0 {
                 s.w_div *= 1.0 + 4.0 * (div - 1.0).min(4.0);
@@ -152,8 +149,9 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
     energy
 }
 
-#[allow(clippy::too_many_arguments)]
-fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[bool], centroids: &[DVec3], delta: f64, dev: f64, closeness: f64) -> Vec<Row> {
+/// Residual rows, each scaled by its own limit (divergence and kink per seam sample, the
+/// deviation margin per segment).
+fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[bool], centroids: &[DVec3], closeness: f64) -> Vec<Row> {
     let mut rows = Vec::with_capacity(samples.len() * 3 + p.panels.len() * 64);
     let jac = |i: usize, x: DVec3, n: DVec3, s: f64| -> [f64; 6] {
         if !active[i] {
@@ -171,6 +169,7 @@ fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[boo
             continue;
         }
         // Divergence: the gap between the panels along the common normal.
+        let delta = problem.divergence_limit(s.e, s.k);
         rows.push(Row {
             a: id(s.i),
             ja: jac(s.i, pi, nbar, -1.0 / delta),
@@ -187,7 +186,7 @@ fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[boo
         for t in [t1, t2] {
             let ja = if active[s.i] { row6(ni.cross(t) / kappa, DVec3::ZERO) } else { [0.0; 6] };
             let jb = if active[s.j] { row6(-nj.cross(t) / kappa, DVec3::ZERO) } else { [0.0; 6] };
-            rows.push(Row { a: id(s.i), ja, b: id(s.j), jb, r: t.dot(ni - nj) / kappa, w: s.w_kink * s.kink_w });
+            rows.push(Row { a: id(s.i), ja, b: id(s.j), jb, r: t.dot(ni - nj) / kappa, w: s.w_kink });
         }
     }
     // Closeness: the panel stays near F (light), on interior samples.
@@ -197,6 +196,7 @@ fn build_rows(problem: &Problem, p: &Paneling, samples: &[Sample], active: &[boo
         }
         let seg = &problem.segments[panel.segment];
         let shape = &p.molds[panel.mold].shape;
+        let dev = problem.segment_deviation_limit(panel.segment);
         for &q in seg.points[..seg.interior].iter().step_by(3) {
             let (pp, n) = project_world(shape, &panel.motion, q);
             rows.push(Row { a: i as u32, ja: jac(i, pp, n, -1.0 / dev), b: NONE, jb: [0.0; 6], r: (q - pp).dot(n) / dev, w: closeness });
