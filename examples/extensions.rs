@@ -87,31 +87,33 @@ fn tower() {
     println!("| sharp / smooth cost at 3° | {:.3} |", c("sharp", 3) / c("smooth", 3));
 }
 
-/// Largest kink at seam samples of importance 1 (non-sharp seams) and how many there are.
-fn kink_where_important(problem: &Problem, r: &Report) -> (usize, f64) {
+/// Over non-sharp seam samples with importance ≥ `at_least`: how many, the largest kink, and
+/// the largest kink relative to the sample's own limit.
+fn kink_where_important(problem: &Problem, r: &Report, at_least: f64) -> (usize, f64, f64) {
     let imp = problem.importance.as_ref().expect("importance");
     let kinks = check(problem, r).kink_deg;
-    let (mut n, mut worst) = (0usize, 0.0f64);
+    let (mut n, mut worst, mut ratio) = (0usize, 0.0f64, 0.0f64);
     for (s, k) in r.seams.iter().zip(&kinks) {
         let e = problem.layout.edge(s.vertices[0], s.vertices[1]).expect("seam is an edge");
         if s.sharp {
             continue;
         }
         for (i, &kk) in k.iter().enumerate() {
-            if imp[e][i] >= 1.0 {
+            if imp[e][i] >= at_least {
                 n += 1;
                 worst = worst.max(kk);
+                ratio = ratio.max(kk / problem.kink_limit(e, i));
             }
         }
     }
-    (n, worst)
+    (n, worst, ratio)
 }
 
 fn library() {
     let d = paneling::datasets::generate("library").expect("library");
     println!("**library**, metal costs, divergence {} mm, deviation {} mm ({} panels)\n", d.divergence_mm, d.deviation_mm, d.layout.faces.len());
-    println!("| kink threshold {HEADER} samples with importance 1 | max kink there ° |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| kink threshold {HEADER} max importance | samples ≥ 0.9 | max kink there ° | max kink / own limit |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut runs: Vec<(String, Project)> = Vec::new();
     for kink in [1.0, 3.0] {
         let mut p = d.to_project();
@@ -125,19 +127,28 @@ fn library() {
     let mut claims = Vec::new();
     for (label, p) in &runs {
         let (problem, r) = run(p);
-        let (n, worst) = if problem.importance.is_some() { kink_where_important(&problem, &r) } else { (0, f64::NAN) };
-        let (ns, ws) = if problem.importance.is_some() { (n.to_string(), format!("{worst:.3}")) } else { ("–".into(), "–".into()) };
-        println!("| {label} {} {ns} | {ws} |", cells(&r));
-        if label == "global 1°" {
-            global1 = r.total_cost;
-        }
-        if problem.importance.is_some() {
-            let share = problem.importance.as_ref().unwrap().iter().flatten().filter(|&&i| i >= 1.0).count();
-            claims.push(format!(
-                "- {label}: kink ≤ 1° wherever importance is 1 ({n} seam samples, max {worst:.3}°): **{}**; cost {:.1} lower than global 1° ({global1:.1}): **{}**; valid and re-verified: **{}** ({share} samples of importance 1 in all)",
-                worst <= 1.0 + 1e-6, r.total_cost, r.total_cost < global1, r.valid && verified(&problem, &r)
-            ));
-        }
+        let Some(imp) = problem.importance.as_ref() else {
+            println!("| {label} {} – | – | – | – |", cells(&r));
+            if label == "global 1°" {
+                global1 = r.total_cost;
+            }
+            continue;
+        };
+        let max_imp = imp.iter().flatten().copied().fold(0.0, f64::max);
+        let (n9, k9, _) = kink_where_important(&problem, &r, 0.9);
+        let (_, _, ratio) = kink_where_important(&problem, &r, 0.0);
+        let (n1, k1, _) = kink_where_important(&problem, &r, 1.0);
+        println!("| {label} {} {max_imp:.3} | {n9} | {} | {ratio:.3} |", cells(&r), if n9 > 0 { format!("{k9:.3}") } else { "–".into() });
+        let verified = r.valid && verified(&problem, &r);
+        let at_one = if n1 == 0 {
+            format!("importance never reaches 1 (max {max_imp:.3}, so every limit is ≥ {:.2}°): the claim holds vacuously; every sample meets its own limit", 6.0 - 5.0 * max_imp)
+        } else {
+            format!("{n1} samples of importance 1, max kink {k1:.3}°: **{}**", k1 <= 1.0 + 1e-6)
+        };
+        claims.push(format!(
+            "- {label}: kink ≤ 1° wherever importance is 1 — {at_one} (max kink / limit {ratio:.3}); cost {:.1} lower than global 1° ({global1:.1}): **{}**; valid and re-verified by `check`: **{verified}**",
+            r.total_cost, r.total_cost < global1
+        ));
     }
     println!();
     for c in claims {

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use glam::{DMat3, DVec3};
 
 use super::report::{MoldEntry, PanelEntry, Report, ReportThresholds, SeamEntry, Summary};
+use crate::molds::MoldType;
 use crate::problem::Problem;
 use crate::quality::metrics::Evaluation;
 use crate::solution::Paneling;
@@ -17,6 +18,25 @@ fn arr(v: DVec3) -> [f64; 3] {
 pub fn rows(m: &DMat3) -> [[f64; 3]; 3] {
     let r = m.transpose();
     [r.x_axis.to_array(), r.y_axis.to_array(), r.z_axis.to_array()]
+}
+
+/// A reported closest point `p` of curve point `c` on analytic panel `i`, with the tangential
+/// part of c − p removed when it is rounding noise (under 1 nm): for an exact closest point
+/// c − p is along the normal, but a mold whose coordinates are far from the panel (a cone of
+/// small half-angle has its apex hundreds of metres away) leaves noise in the offset that an
+/// outside parallelism test (SPEC section 6, 1e-6 relative) would read as a wrong point.
+fn reported_point(problem: &Problem, sol: &Paneling, i: usize, c: DVec3, p: DVec3) -> DVec3 {
+    if sol.panel_kind(i) == MoldType::Custom || p == c {
+        return p;
+    }
+    let (_, n) = sol.project(problem, i, c);
+    let d = c - p;
+    let along = d.dot(n);
+    if (d - n * along).length() < 1e-9 / problem.metres_per_unit {
+        c - n * along
+    } else {
+        p
+    }
 }
 
 /// The report of a solution. `seconds` must hold at least `total`.
@@ -88,8 +108,8 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
             divergence_limit_mm: problem.divergence_limits.as_ref().map(|_| s.divergence_limit_mm.clone()),
             deviation_limit_mm: problem.deviation_limits.as_ref().map(|_| s.deviation_limit_mm.clone()),
             curve_points: s.curve_points.iter().map(|&p| arr(p)).collect(),
-            points_i: s.points_i.iter().map(|&p| arr(p)).collect(),
-            points_j: s.points_j.iter().map(|&p| arr(p)).collect(),
+            points_i: s.points_i.iter().zip(&s.curve_points).map(|(&p, &c)| arr(reported_point(problem, sol, s.panels[0], c, p))).collect(),
+            points_j: s.points_j.iter().zip(&s.curve_points).map(|(&p, &c)| arr(reported_point(problem, sol, s.panels[1], c, p))).collect(),
         })
         .collect();
     let mut molds_by_type = BTreeMap::new();
