@@ -83,3 +83,23 @@ fn broken_project_json() {
     let e = Project::from_bytes("p.paneling.json", b"{\"format\": 3}").unwrap_err();
     assert_eq!(e.kind, ErrorKind::Syntax);
 }
+
+#[test]
+fn adaptive_divergence_and_deviation_ranges_are_checked() {
+    use paneling::io::project::ImportanceJson;
+    let mut p = analytic::plane(4.0, 2.0, 4, 2);
+    let n = p.layout.vertices.len();
+    let imp = ImportanceJson { importance_values: Some(vec![0.5; n]), kink_min_deg: 1.0, kink_max_deg: 6.0, ..Default::default() };
+    // min above the global 3 mm (the missing max): rejected, naming the field.
+    p.importance = Some(ImportanceJson { divergence_min_mm: Some(4.0), ..imp.clone() });
+    let (k, m) = err(&p);
+    assert_eq!(k, ErrorKind::OutOfRange);
+    assert!(m.starts_with("project: importance.divergence_min_mm: divergence_min_mm 4 and divergence_max_mm 3 must be"), "{m}");
+    p.importance = Some(ImportanceJson { deviation_min_mm: Some(-1.0), ..imp.clone() });
+    assert!(err(&p).1.contains("importance.deviation_min_mm"));
+    // A valid range interpolates: importance 0.5 halfway between 2 and the global 3 mm.
+    p.importance = Some(ImportanceJson { divergence_min_mm: Some(2.0), ..imp });
+    let pr = Problem::from_project(&p).unwrap();
+    assert!(pr.divergence_limits.unwrap().iter().flatten().all(|&d| (d - 2.5).abs() < 1e-12));
+    assert!(pr.deviation_limits.is_none());
+}
