@@ -203,6 +203,20 @@ fn rays() {
         times.push(t.seconds());
         seen = v.iter().sum::<f64>() / v.len() as f64;
     }
+    // For comparison: the same rays as first-hit casts through parry (what importance used
+    // before the any-hit traversal); the visibilities must agree.
+    let mut first_hit = Vec::new();
+    let mut same = true;
+    let v_any = visibility_all(&problem.surface, &[], &eyes, &pts, scale);
+    for _ in 0..5 {
+        let t = Stopwatch::start();
+        let v: Vec<f64> = pts.iter().map(|&(p, n)| {
+            let o = p + n * (1e-6 * scale);
+            eyes.iter().filter(|&&e| (e - o).dot(n) > 0.0 && problem.surface.ray_hit(o, e - o, 1.0 - 1e-9).is_none()).count() as f64 / eyes.len() as f64
+        }).collect();
+        first_hit.push(t.seconds());
+        same &= v == v_any;
+    }
     let full = Stopwatch::start();
     let v = visibility_all(&problem.surface, &[], &eyes, &all, scale);
     let full_s = full.seconds();
@@ -212,6 +226,10 @@ fn rays() {
         "| 1 200 panels × 8 seam samples × 200 eyes | {} × {} = {} | {front} | {} | {:.3} | {:.3} | {seen:.3} |",
         pts.len(), eyes.len(), pts.len() * eyes.len(), problem.surface.triangles.len(), median(times.clone()),
         times.iter().cloned().fold(f64::INFINITY, f64::min)
+    );
+    println!(
+        "| same, first-hit parry casts (before; same visibilities: {same}) | {} × {} | {front} | {} | {:.3} | {:.3} | – |",
+        pts.len(), eyes.len(), problem.surface.triangles.len(), median(first_hit.clone()), first_hit.iter().cloned().fold(f64::INFINITY, f64::min)
     );
     println!(
         "| every seam sample of `library` × 200 eyes (once) | {} × {} = {} | – | {} | {full_s:.3} | – | {:.3} |",
