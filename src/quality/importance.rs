@@ -1,7 +1,8 @@
 //! Importance (adaptive quality, the seed's section 4.2): the visibility of each seam sample
 //! from access paths — the share of eye points that see it, front-facing and unoccluded by F
 //! or the occluder meshes — or explicit per-layout-vertex values interpolated along the seams.
-//! The kink limit at a point is `kink_max − importance · (kink_max − kink_min)`.
+//! The kink limit at a point is `kink_max − importance · (kink_max − kink_min)`; the optional
+//! adaptive divergence and deviation margins interpolate the same way.
 
 use glam::DVec3;
 
@@ -17,6 +18,8 @@ pub fn visibility(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], p: D
     }
     let origin = p + n * (EPS * scale);
     let mut seen = 0usize;
+    // The triangle that blocked the last sight line, per mesh (F first, then the occluders).
+    let mut cache = vec![u32::MAX; 1 + occluders.len()];
     for &e in eyes {
         let d = e - origin;
         if d.dot(n) <= 0.0 {
@@ -24,15 +27,20 @@ pub fn visibility(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], p: D
         }
         // Ray from the point toward the eye: blocked if anything lies in between.
         let max_s = 1.0 - 1e-9;
-        if surface.ray_hit(origin, d, max_s).is_some() {
+        if surface.segment_blocked(origin, d, max_s, &mut cache[0]) {
             continue;
         }
-        if occluders.iter().any(|o| o.ray_hit(origin, d, max_s).is_some()) {
+        if occluders.iter().zip(&mut cache[1..]).any(|(o, c)| o.segment_blocked(origin, d, max_s, c)) {
             continue;
         }
         seen += 1;
     }
     seen as f64 / eyes.len() as f64
+}
+
+/// Visibility of many points at once: `points` holds (point, front normal) pairs.
+pub fn visibility_all(surface: &Surface, occluders: &[Surface], eyes: &[DVec3], points: &[(DVec3, DVec3)], scale: f64) -> Vec<f64> {
+    points.iter().map(|&(p, n)| visibility(surface, occluders, eyes, p, n, scale)).collect()
 }
 
 /// Eye points: the path points raised by `eye_height` along +z.
@@ -42,7 +50,13 @@ pub fn eye_points(paths: &[Vec<[f64; 3]>], eye_height: f64) -> Vec<DVec3> {
 
 /// The kink limit for an importance value.
 pub fn kink_limit(importance: f64, kink_min: f64, kink_max: f64) -> f64 {
-    kink_max - importance.clamp(0.0, 1.0) * (kink_max - kink_min)
+    adaptive_limit(importance, kink_min, kink_max)
+}
+
+/// Any adaptive limit (kink, divergence, deviation): `min` at importance 1, `max` at 0, linear
+/// in between.
+pub fn adaptive_limit(importance: f64, min: f64, max: f64) -> f64 {
+    max - importance.clamp(0.0, 1.0) * (max - min)
 }
 
 #[cfg(test)]
