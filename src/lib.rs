@@ -10,6 +10,7 @@ pub mod cost;
 pub mod datasets;
 pub mod geom;
 pub mod io;
+pub mod math;
 pub mod molds;
 pub mod problem;
 pub mod quality;

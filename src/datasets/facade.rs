@@ -17,6 +17,7 @@
 
 use super::{grid_meshes, smooth_step, Dataset};
 use glam::DVec3;
+use crate::math as m;
 
 /// Façade length (x) and height (z), metres.
 pub const LENGTH: f64 = 60.0;
@@ -37,9 +38,9 @@ fn weights(x: f64) -> [f64; 4] {
 fn regions(x: f64, z: f64) -> [f64; 4] {
     use std::f64::consts::PI;
     let flat = -((x - 7.5).powi(2) + (z - 10.0).powi(2)) / 2000.0;
-    let vertical = 0.2 + 0.6 * (1.0 + (2.0 * PI * (x - 22.5) / 20.0).cos());
-    let horizontal = 0.2 + 0.6 * (PI * z / HEIGHT).sin();
-    let dome = 0.3 + 1.8 * (-((x - 54.0).powi(2) / 72.0 + (z - 11.0).powi(2) / 50.0)).exp();
+    let vertical = 0.2 + 0.6 * (1.0 + m::cos(2.0 * PI * (x - 22.5) / 20.0));
+    let horizontal = 0.2 + 0.6 * m::sin(PI * z / HEIGHT);
+    let dome = 0.3 + 1.8 * m::exp(-((x - 54.0).powi(2) / 72.0 + (z - 11.0).powi(2) / 50.0));
     [flat, vertical, horizontal, dome]
 }
 

@@ -25,6 +25,7 @@
 use super::Dataset;
 use crate::geom::PolyMesh;
 use glam::{DVec2, DVec3};
+use crate::math as m;
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -41,12 +42,12 @@ pub fn shell(q: DVec2) -> DVec3 {
     let s = if rho < 1e-12 {
         FRAC_PI_2 * 0.7
     } else {
-        psi.sin() / rho
+        m::sin(psi) / rho
     };
-    let (x, y, z) = (30.0 * q.x * s, 20.0 * q.y * s, 13.0 * psi.cos().max(0.0));
-    let y = y * (1.0 + 0.15 * (PI * x / 60.0).sin()) + 3.0 * (x / 30.0).powi(2) - 1.5;
-    let g1 = (-((x - 8.0).powi(2) + (y + 3.0).powi(2)) / 200.0).exp();
-    let g2 = (-((x + 16.0).powi(2) + y * y) / 128.0).exp();
+    let (x, y, z) = (30.0 * q.x * s, 20.0 * q.y * s, 13.0 * m::cos(psi).max(0.0));
+    let y = y * (1.0 + 0.15 * m::sin(PI * x / 60.0)) + 3.0 * (x / 30.0).powi(2) - 1.5;
+    let g1 = m::exp(-((x - 8.0).powi(2) + (y + 3.0).powi(2)) / 200.0);
+    let g2 = m::exp(-((x + 16.0).powi(2) + y * y) / 128.0);
     DVec3::new(x, y, z * (1.0 + 0.18 * g1 - 0.12 * g2))
 }
 
@@ -67,7 +68,7 @@ fn lattice() -> (Vec<DVec2>, Vec<[u32; 3]>) {
         for i in 0..6 * k {
             // 0.1 rad offset so no lattice spoke lies on a symmetry axis of the plan.
             let a = TAU * i as f64 / (6 * k) as f64 + 0.1;
-            pts.push(DVec2::new(a.cos(), a.sin()) * (k as f64 / k_max as f64));
+            pts.push(DVec2::new(m::cos(a), m::sin(a)) * (k as f64 / k_max as f64));
         }
     }
     let mut tris = Vec::with_capacity(6 * k_max * k_max);
@@ -281,7 +282,7 @@ pub fn generate() -> Dataset {
 
 /// Footprint point at polar angle phi of the disk boundary.
 fn ground(phi: f64) -> DVec2 {
-    shell(DVec2::new(phi.cos(), phi.sin())).truncate()
+    shell(DVec2::new(m::cos(phi), m::sin(phi))).truncate()
 }
 
 /// An access path from angle phi0 to phi1 (CCW), offset 18–24 m outwards from the footprint.
@@ -292,7 +293,7 @@ fn path(phi0: f64, phi1: f64) -> Vec<DVec3> {
             let phi = phi0 + (phi1 - phi0) * t;
             let tangent = ground(phi + 1e-4) - ground(phi - 1e-4);
             let outward = DVec2::new(tangent.y, -tangent.x).normalize();
-            let offset = 21.0 + 3.0 * (PI * t).cos() * (3.0 * PI * t).sin();
+            let offset = 21.0 + 3.0 * m::cos(PI * t) * m::sin(3.0 * PI * t);
             (ground(phi) + outward * offset).extend(0.0)
         })
         .collect()

@@ -17,6 +17,7 @@ pub use to_project::project;
 
 use crate::geom::PolyMesh;
 use glam::DVec3;
+use crate::math as m;
 
 /// One built-in example: reference surface, layout, optional access paths and thresholds.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,7 +57,7 @@ pub(crate) fn smooth_step(t: f64) -> f64 {
     if t >= 1.0 {
         return 1.0;
     }
-    let f = |s: f64| (-1.0 / s).exp();
+    let f = |s: f64| m::exp(-1.0 / s);
     let (a, b) = (f(t), f(1.0 - t));
     a / (a + b)
 }

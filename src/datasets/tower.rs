@@ -19,6 +19,7 @@
 
 use super::{grid_meshes, Dataset};
 use glam::{DVec2, DVec3};
+use crate::math as m;
 use std::f64::consts::{PI, TAU};
 
 /// Tower height, metres.
@@ -45,24 +46,24 @@ struct Section {
 
 fn section(z: f64) -> Section {
     let zeta = z / HEIGHT;
-    let a = 21.0 + 2.5 * (PI * zeta).sin();
-    let b = 14.5 + 1.5 * (TAU * zeta + PI / 3.0).sin();
+    let a = 21.0 + 2.5 * m::sin(PI * zeta);
+    let b = 14.5 + 1.5 * m::sin(TAU * zeta + PI / 3.0);
     let tau = 0.4 * zeta;
     // The superellipse's corner in the first quadrant (where x'/a = y'/b).
     Section {
         a,
         b,
         tau,
-        crease: tau + (b / a).atan(),
+        crease: tau + m::atan(b / a),
     }
 }
 
 /// Point of the section at polar angle theta.
 fn point(s: &Section, theta: f64) -> DVec2 {
     let t = theta - s.tau;
-    let r_se = ((t.cos() / s.a).powi(4) + (t.sin() / s.b).powi(4)).powf(-0.25);
-    let prow = PROW * (-2.0 * ((theta - s.crease) * 0.5).sin().abs() / PROW_WIDTH).exp();
-    r_se * (1.0 + prow) * DVec2::new(theta.cos(), theta.sin())
+    let r_se = m::powf((m::cos(t) / s.a).powi(4) + (m::sin(t) / s.b).powi(4), -0.25);
+    let prow = PROW * m::exp(-2.0 * m::sin((theta - s.crease) * 0.5).abs() / PROW_WIDTH);
+    r_se * (1.0 + prow) * DVec2::new(m::cos(theta), m::sin(theta))
 }
 
 /// `n` points of the section at height z, counter-clockwise from the crease, spaced evenly in

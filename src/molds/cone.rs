@@ -7,6 +7,7 @@
 //! tan α = 2 c21/κ² and the apex distance s = κ/(2 c21).
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use super::frame::LocalFrame;
 use super::signature::best_on_curve;
@@ -24,7 +25,7 @@ pub(crate) struct Cone {
 
 impl Cone {
     pub fn new(deg: f64) -> Self {
-        let (sin, cos) = deg.to_radians().sin_cos();
+        let (sin, cos) = m::sin_cos(deg.to_radians());
         Cone { deg, sin, cos }
     }
     /// Anchor at distance `s` from the apex on the ruling in the xz-plane: e1 around the axis
@@ -107,7 +108,7 @@ impl Kind for Cone {
         for axis in 0..2 {
             let g = curved_first(f, axis);
             let kappa = g.k1.max(1.0 / smax);
-            let est = (2.0 * g.c[1] / (kappa * kappa)).atan().to_degrees().clamp(0.5, 89.5);
+            let est = m::atan(2.0 * g.c[1] / (kappa * kappa)).to_degrees().clamp(0.5, 89.5);
             let fixed: &[f64] = if axis == 0 { &[est, 15.0, 35.0, 55.0, 75.0] } else { &[est] };
             for &deg in fixed {
                 let c = Cone::new(deg);
@@ -149,7 +150,7 @@ impl Kind for Cone {
             return false;
         }
         let (ux, uy) = (sx / len, sy / len);
-        let cmin = 80f64.to_radians().cos();
+        let cmin = m::cos(80f64.to_radians());
         s.points.iter().all(|&q| {
             let v = rt * (q - m.translation);
             (v.x * ux + v.y * uy) > cmin * (v.x * v.x + v.y * v.y).sqrt()
@@ -157,8 +158,8 @@ impl Kind for Cone {
     }
     fn reach(&self, target: &[f64; 6], l: f64) -> [f64; 6] {
         // One-parameter family over log κ.
-        let (lo, hi) = ((1e-4 / l).ln(), (10.0 / l).ln());
-        best_on_curve(target, l, lo, hi, |t| self.coeffs_at(t.exp()))
+        let (lo, hi) = (m::ln(1e-4 / l), m::ln(10.0 / l));
+        best_on_curve(target, l, lo, hi, |t| self.coeffs_at(m::exp(t)))
     }
 }
 

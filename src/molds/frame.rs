@@ -10,6 +10,7 @@
 //! variant is still a right-handed frame reachable by a rigid motion.
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use super::lm::solve_sym;
 use super::{Motion, Samples};
@@ -194,8 +195,8 @@ pub fn analyze_points(
     }
     // Principal directions of the quadratic part.
     let (p, q, s) = (2.0 * beta[3], beta[4], 2.0 * beta[5]);
-    let th = 0.5 * (2.0 * q).atan2(p - s);
-    let (sn, cs) = th.sin_cos();
+    let th = 0.5 * m::atan2(2.0 * q, p - s);
+    let (sn, cs) = m::sin_cos(th);
     let ka = p * cs * cs + 2.0 * q * sn * cs + s * sn * sn;
     let kb = p * sn * sn - 2.0 * q * sn * cs + s * cs * cs;
     let mut cub = cubic_sub([beta[6], beta[7], beta[8], beta[9]], [[cs, -sn], [sn, cs]]);

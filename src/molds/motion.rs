@@ -2,6 +2,7 @@
 //! least-squares solvers apply to them.
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 /// A rigid motion: `p_world = rotation · p_mold + translation`, `rotation` a proper rotation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,7 +71,7 @@ impl Motion {
     pub fn distance(&self, other: &Motion) -> (f64, f64) {
         let d = self.rotation.transpose() * other.rotation;
         let c = ((d.x_axis.x + d.y_axis.y + d.z_axis.z - 1.0) * 0.5).clamp(-1.0, 1.0);
-        (c.acos(), (self.translation - other.translation).length())
+        (m::acos(c), (self.translation - other.translation).length())
     }
 }
 
@@ -81,7 +82,7 @@ pub fn exp_so3(w: DVec3) -> DMat3 {
         (1.0 - th2 / 6.0, 0.5 - th2 / 24.0)
     } else {
         let th = th2.sqrt();
-        (th.sin() / th, (1.0 - th.cos()) / th2)
+        (m::sin(th) / th, (1.0 - m::cos(th)) / th2)
     };
     // R = I + a [w]x + b [w]x²
     let k = DMat3::from_cols(
@@ -99,7 +100,7 @@ pub fn se3_v(w: DVec3) -> DMat3 {
         (0.5 - th2 / 24.0, 1.0 / 6.0 - th2 / 120.0)
     } else {
         let th = th2.sqrt();
-        ((1.0 - th.cos()) / th2, (th - th.sin()) / (th2 * th))
+        ((1.0 - m::cos(th)) / th2, (th - m::sin(th)) / (th2 * th))
     };
     let k = DMat3::from_cols(
         DVec3::new(0.0, w.z, -w.y),

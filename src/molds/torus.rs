@@ -9,6 +9,7 @@
 //! point whose curvature ratio is ≥ 1/2 (a near-spherical patch): those get R → r.
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use super::frame::LocalFrame;
 use super::signature::best_on_curve;
@@ -29,7 +30,7 @@ impl Torus {
     /// Anchor at latitude v: e1 along the meridian (increasing v), e2 along the parallel (+y),
     /// inward normal.
     fn anchor(&self, v: f64) -> (DVec3, DMat3) {
-        let (sv, cv) = v.sin_cos();
+        let (sv, cv) = m::sin_cos(v);
         (
             DVec3::new(self.big + self.r * cv, 0.0, self.r * sv),
             DMat3::from_cols(DVec3::new(-sv, 0.0, cv), DVec3::Y, DVec3::new(-cv, 0.0, -sv)),
@@ -39,11 +40,11 @@ impl Torus {
     fn latitude_for(&self, kp: f64, sgn: f64) -> f64 {
         let den = 1.0 - kp * self.r;
         let cv = if den > 0.0 { (kp * self.big / den).clamp(-1.0, 1.0) } else { 1.0 };
-        sgn * cv.acos()
+        sgn * m::acos(cv)
     }
     /// Height-field coefficients (ALGORITHM convention) at latitude v.
     fn coeffs_at(&self, v: f64) -> [f64; 6] {
-        let (sv, cv) = v.sin_cos();
+        let (sv, cv) = m::sin_cos(v);
         let rho = self.big + self.r * cv;
         [0.5 / self.r, 0.5 * cv / rho, 0.0, 0.0, -self.big * sv / (2.0 * self.r * rho * rho), 0.0]
     }
@@ -108,9 +109,9 @@ impl Kind for Torus {
             let s1 = 1.0 - r * kp;
             let mut guesses: [(f64, f64); 2] = [(f64::NAN, 0.0); 2];
             if s1 > 1e-9 {
-                let h = (2.0 * r * c12).hypot(kp * s1);
+                let h = m::hypot(2.0 * r * c12, kp * s1);
                 if h > 0.0 {
-                    guesses[0] = ((s1 * s1 / h).min(1e2 * lmax), (-2.0 * r * c12).atan2(kp * s1));
+                    guesses[0] = ((s1 * s1 / h).min(1e2 * lmax), m::atan2(-2.0 * r * c12, kp * s1));
                 }
             }
             // Ignoring the third-order term: the equator (outer or inner).

@@ -2,6 +2,7 @@
 //! per panel and overall, and validity against the thresholds.
 
 use glam::DVec3;
+use crate::math as m;
 
 use crate::geom::SharpSource;
 use crate::molds::MoldType;
@@ -58,7 +59,7 @@ impl Evaluation {
 /// Angle in degrees between unit vectors.
 pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
     // atan2 of |a×b| and a·b is accurate for tiny angles.
-    a.cross(b).length().atan2(a.dot(b)).to_degrees()
+    m::atan2(a.cross(b).length(), a.dot(b)).to_degrees()
 }
 
 /// Evaluates a solution: every seam sample, every panel's interior points.

@@ -7,6 +7,7 @@
 //! configuration (parallel diagonals, a zero-length edge) gives `None`.
 
 use glam::DVec3;
+use crate::math as m;
 
 use super::mesh::VertexFan;
 
@@ -42,7 +43,7 @@ pub fn corner_angle(v: DVec3, p: DVec3, n: DVec3) -> Option<(f64, [DVec3; 3])> {
     if !(s > 1e-12) {
         return None;
     }
-    let alpha = s.atan2(c);
+    let alpha = m::atan2(s, c);
     // ∂α/∂a = −(unit part of b̂ perpendicular to a)/|a|, and symmetrically for b.
     let ga = -(bh - ah * c) / (s * la);
     let gb = -(ah - bh * c) / (s * lb);

@@ -19,6 +19,7 @@
 //! layout) has zero gradient and does not move.
 
 use glam::DVec3;
+use crate::math as m;
 
 use super::conical::{conical_residual, corner_angle, diagonal_distance};
 use super::mesh::{quads, vertex_fans, VertexFan};
@@ -121,7 +122,7 @@ pub(crate) fn soft_hinge(v: f64, tau: f64) -> Option<(f64, f64)> {
     if !(t > -12.0) {
         return None;
     }
-    let (r, d) = if t > 30.0 { (v, 1.0) } else { (tau * t.exp().ln_1p(), 1.0 / (1.0 + (-t).exp())) };
+    let (r, d) = if t > 30.0 { (v, 1.0) } else { (tau * m::ln_1p(m::exp(t)), 1.0 / (1.0 + m::exp(-t))) };
     Some((r, d))
 }
 

@@ -12,6 +12,7 @@
 use std::collections::BTreeMap;
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use super::lm::optimize_pq;
 use super::{PqOptions, PqResult};
@@ -189,7 +190,7 @@ pub fn strip_kinks(sol: &Solution, strips: &[Vec<usize>]) -> (f64, f64) {
         }
         let [i, j] = seam.panels;
         let (ni, nj) = (panel_normal(sol, i), panel_normal(sol, j));
-        let kink = ni.cross(nj).length().atan2(ni.dot(nj)).to_degrees();
+        let kink = m::atan2(ni.cross(nj).length(), ni.dot(nj)).to_degrees();
         if of[i] == of[j] {
             within = within.max(kink);
         } else {

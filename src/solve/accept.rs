@@ -8,6 +8,7 @@
 //! turns mold selection into a set cover; the final verification uses the true seam measures.
 
 use glam::DVec3;
+use crate::math as m;
 
 use crate::geom::sampling::normal_on_side;
 use crate::molds::{project_world, Motion, Shape};
@@ -74,7 +75,7 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
                 let limit = problem.kink_limit(e, k).to_radians();
                 let custom_angle = edge.faces.iter().map(|&f| {
                     let n = normal_on_side(&problem.surface, c, problem.segments[f as usize].fan.centre);
-                    n.cross(r).length().atan2(n.dot(r))
+                    m::atan2(n.cross(r).length(), n.dot(r))
                 }).fold(0.0, f64::max);
                 (r, room(tol.share * limit, custom_angle, limit), div)
             }).collect()
@@ -105,7 +106,7 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
         worst = worst.max(if s.div_allow > 0.0 { d / s.div_allow } else { f64::INFINITY });
         if s.kink_allow.is_finite() {
             let n = if n.dot(s.normal) < 0.0 { -n } else { n };
-            let ang = n.cross(s.normal).length().atan2(n.dot(s.normal));
+            let ang = m::atan2(n.cross(s.normal).length(), n.dot(s.normal));
             worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
         }
         if worst > 1e6 {

@@ -8,6 +8,7 @@
 //! the max-norm the thresholds are stated in.
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use crate::molds::{project_world, MoldType, Motion};
 use crate::problem::Problem;
@@ -135,7 +136,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
             let (pi, ni) = p.project(problem, s.i, c);
             let (pj, nj) = p.project(problem, s.j, c);
             let div = (pi - pj).length() / (delta * 0.9);
-            let kink = ni.cross(nj).length().atan2(ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
+            let kink = m::atan2(ni.cross(nj).length(), ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
             if div > 1.0 {
                 s.w_div *= 1.0 + 4.0 * (div - 1.0).min(4.0);
                 any = true;
