@@ -97,6 +97,11 @@ export class SolverWorker {
     return this.afterLoad({ type: 'solve', options }, { onProgress });
   }
 
+  /// The side-by-side comparison: {rows} (see src/web/compare.rs).
+  compare(options, methods, onProgress) {
+    return this.afterLoad({ type: 'compare', options, methods }, { onProgress });
+  }
+
   async export(format, options) {
     return (await this.afterLoad({ type: 'export', format, options })).data;
   }

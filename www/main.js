@@ -5,6 +5,8 @@ import { SolverWorker } from './api.js';
 import * as ui from './ui.js';
 import { loadSession, saveSession } from './store.js';
 import { TYPE_ORDER } from './colors.js';
+import { makeExport } from './exports.js';
+import { makeCompare, renderCompare } from './compare.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -20,6 +22,7 @@ const app = {
   solving: null,       // token of the running solve
   sweepWorkers: [],
   sweepPoints: [],
+  compared: null,      // the last comparison: {rows, options}
   needFit: true,
   presets: {},
   costPreset: 'glass',
@@ -163,6 +166,8 @@ function showInput(r) {
   if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
   ui.renderStats($('stats'), null);
   $('panel-info').hidden = true;
+  app.compared = null;
+  renderCompare($('compare-table'), null);
 }
 
 // ---------------------------------------------------------------- actions
@@ -179,7 +184,7 @@ async function load(input) {
     const r = await app.worker.load(input);
     showInput(r);
     setStatus('idle', `loaded ${r.summary.name}`);
-    autosave();
+    await autosave({ now: true });
     return r.summary;
   } catch (e) {
     throw fail(e);
@@ -215,7 +220,7 @@ async function solve(options = {}) {
     await show(resultOf(r, opts), { fit });
     app.metrics.solves.push(r.ms);
     setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
-    autosave();
+    await autosave({ now: true });
     return summaryOf(app.report);
   } catch (e) {
     if (app.solving === token) {
@@ -287,55 +292,22 @@ function pickSweepPoint(p) {
   show(p, { fit: false });
   ui.sweepPlot($('sweep-plot'), app.sweepPoints, p, pickSweepPoint);
   setStatus('done', `showing the sweep point for kink ≤ ${p.kink_deg}°`);
-  autosave();
+  autosave({ now: true });
 }
 
-// ---------------------------------------------------------------- exports
-
-function download(name, data, type) {
-  const blob = data instanceof Blob ? data : new Blob([data], { type });
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(blob);
-  a.download = name;
-  document.body.appendChild(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
-}
-
-async function exportFile(format) {
-  const base = (app.inputSummary?.name ?? 'paneling').replace(/\.[^.]*$/, '').replace(/[^\w.-]+/g, '_');
-  if (format === 'png') {
-    if (!app.view) throw fail(new Error('screenshot: no renderer'));
-    return download(`${base}.png`, await app.view.screenshot(), 'image/png');
-  }
-  if (format === 'project-json') {
-    const data = await app.worker.export('project-json', app.shown?.options ?? uiOptions());
-    return download(`${base}.paneling.json`, data, 'application/json');
-  }
-  if (!app.shown) throw fail(new Error(`export ${format}: no result yet, solve first`));
-  if (format === 'report-json') return download(`${base}.report.json`, app.shown.reportBytes, 'application/json');
-  const names = { 'schedule-csv': [`${base}.schedule.csv`, 'text/csv'], 'panels-obj': [`${base}.panels.obj`, 'text/plain'], glb: [`${base}.glb`, 'model/gltf-binary'] };
-  const [name, type] = names[format] ?? [];
-  if (!name) throw fail(new Error(`unknown export ${format}`));
-  setStatus('solving', `exporting ${format}…`);
-  try {
-    const data = await app.worker.export(format, app.shown.options);
-    download(name, data, type);
-    setStatus('done', `exported ${name}`);
-  } catch (e) {
-    throw fail(e);
-  }
-}
+const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
+const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
 
 // ---------------------------------------------------------------- autosave
 
 let saveTimer = 0;
-function autosave() {
+/// Saves the session to IndexedDB: at once with `now` (after a load, a solve, a comparison, on
+/// pagehide; the promise settles when it is stored), else debounced (view toggles). Never throws.
+function autosave({ now = false } = {}) {
   clearTimeout(saveTimer);
-  saveTimer = setTimeout(() => {
+  const save = () => {
     const v = app.view;
-    saveSession({
+    return saveSession({
       version: 1,
       input: app.worker.input,
       inputSummary: app.inputSummary,
@@ -343,8 +315,12 @@ function autosave() {
       mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked,
       camera: v ? v.camera() : null,
       result: app.shown ? { reportBytes: app.shown.reportBytes, slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options } : null,
+      compared: app.compared ?? null,
     }).catch((e) => console.warn('autosave failed', e));
-  }, 300);
+  };
+  if (now) return save();
+  saveTimer = setTimeout(save, 300);
+  return Promise.resolve();
 }
 
 async function restore(saved) {
@@ -358,6 +334,8 @@ async function restore(saved) {
   $('show-ghost').checked = !!saved.ghost;
   $('show-seams').checked = saved.seams !== false;
   applyViewToggles();
+  app.compared = saved.compared ?? null;
+  renderCompare($('compare-table'), app.compared?.rows);
   if (saved.result) {
     show(saved.result, { fit: !saved.camera });
     app.needFit = false;
@@ -400,6 +378,7 @@ function wire() {
   $('solve').addEventListener('click', () => uiSolve());
   $('cancel').addEventListener('click', cancel);
   $('sweep').addEventListener('click', () => sweep().catch(() => {}));
+  $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
   for (const id of ['color-mode', 'show-ghost', 'show-seams']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
@@ -418,7 +397,7 @@ function wire() {
     const files = [...(e.dataTransfer?.files ?? [])];
     if (files.length) loadFiles(files).then(() => uiSolve(), () => {});
   });
-  window.addEventListener('pagehide', () => autosave());
+  window.addEventListener('pagehide', () => autosave({ now: true }));
 }
 
 async function createView() {
@@ -440,6 +419,7 @@ async function boot() {
   wire();
   ui.renderTypes($('types'), app.types, (t) => { app.types = t; uiSolve(); });
   ui.renderStats($('stats'), null);
+  renderCompare($('compare-table'), null);
   app.worker = newWorker();
   setStatus('loading', 'starting…');
   const savedP = params.has('fresh') ? Promise.resolve(null) : loadSession();
@@ -482,8 +462,10 @@ window.paneling = {
   // Beyond SPEC section 7: for presentations and tests.
   sweep,
   export: exportFile,
+  compare,
   metrics: () => ({ ...app.metrics }),
-  _debugPanic: () => app.worker.request({ type: 'debug-panic' }).catch((e) => { throw fail(e); }),
+  // kind 'panic' (a Rust panic) or 'abort' (a trap without a panic, as out of memory gives).
+  _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
   _types: TYPE_ORDER,
 };
 window.paneling.ready = boot();

@@ -1,11 +1,14 @@
 // Module web worker: runs the solver wasm (the worker build, no renderer).
 // Protocol (page → worker): {id, type: 'load-example', name} | {id, type: 'load-files', files:
 // [{name, bytes}], roles} | {id, type: 'solve', options} | {id, type: 'export', format, options}
-// | {id, type: 'debug-panic'}. Cancel is the page terminating this worker.
+// | {id, type: 'compare', options, methods} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}.
+// Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), slim (JSON text of
 // the report without seams and interior points), seams, geometry, ms} | {id, type:
-// 'exported', data} | {id, type: 'error', message, panic}. Geometry arrays are transferred.
+// 'exported', data} | {id, type: 'compared', rows} | {id, type: 'error', message, panic}.
+// Geometry arrays are transferred. `panic: true` means this instance is unusable (a Rust panic,
+// or any wasm trap such as running out of memory): the page replaces the worker.
 import init, { Session, last_panic, debug_panic } from './pkg/paneling_worker.js';
 
 const ready = init({ module_or_path: new URL('./pkg/paneling_worker_bg.wasm', import.meta.url) });
@@ -48,13 +51,20 @@ async function handle(m) {
         [r.report.buffer, ...buffers(r.geometry)]);
       break;
     }
+    case 'compare': {
+      const rows = session.compare(JSON.stringify(m.options ?? {}), JSON.stringify(m.methods ?? []), (stage, fraction) =>
+        post({ type: 'progress', stage, fraction }));
+      post({ type: 'compared', rows: JSON.parse(rows) });
+      break;
+    }
     case 'export': {
       const data = session.export(m.format, JSON.stringify(m.options ?? {}));
       post({ type: 'exported', data }, ArrayBuffer.isView(data) ? [data.buffer] : []);
       break;
     }
     case 'debug-panic':
-      debug_panic();
+      if (m.kind === 'abort') session.debug_abort();
+      else debug_panic();
       break;
     default:
       throw new Error(`unknown message ${m.type}`);
@@ -65,8 +75,12 @@ self.onmessage = (e) => {
   handle(e.data).catch((err) => {
     let panic = null;
     try { panic = last_panic(); } catch { /* the instance may be gone */ }
-    const message = panic ? `the solver crashed: ${panic}` : String(err?.message ?? err);
-    self.postMessage({ id: e.data.id, type: 'error', message, panic: !!panic });
+    // A trap without a panic (abort, out of memory, stack overflow) is a crash too: the
+    // instance may hold a Rust object mid-borrow and half-updated state.
+    const trap = err instanceof WebAssembly.RuntimeError;
+    const message = panic ? `the solver crashed: ${panic}`
+      : trap ? `the solver crashed (${err.message}; out of memory?)` : String(err?.message ?? err);
+    self.postMessage({ id: e.data.id, type: 'error', message, panic: !!panic || trap });
   });
 };
 

@@ -2,7 +2,8 @@
 //!
 //! - the **worker** build (no `viewer` feature) exports [`worker::Session`]: load an example,
 //!   files or a project, solve with progress, hand back the report JSON and the render geometry
-//!   as typed arrays ([`geometry`]), and produce the exports;
+//!   as typed arrays ([`geometry`]), produce the exports, and compare the solver with the
+//!   planar-quad and strips rationalisations ([`compare`]);
 //! - the **page** build (`--features viewer`) exports [`viewer::Viewer`], the wgpu renderer glue,
 //!   and leaves the solver out so the page's wasm holds only the renderer.
 //!
@@ -13,6 +14,8 @@ use std::cell::RefCell;
 
 use wasm_bindgen::prelude::*;
 
+#[cfg(not(feature = "viewer"))]
+pub mod compare;
 #[cfg(not(feature = "viewer"))]
 pub mod geometry;
 #[cfg(not(feature = "viewer"))]

@@ -8,7 +8,7 @@ use js_sys::{Function, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::geometry;
+use super::{compare, geometry};
 use crate::cost::CostSpec;
 use crate::io::project::Project;
 
@@ -149,6 +149,50 @@ impl Session {
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
         self.solved = Some((p, sol));
         Ok(out)
+    }
+
+    /// The side-by-side comparison of issue 9 on the loaded input (with `options`): the
+    /// solver's paneling (the last solve when it was of the same input and options) and the
+    /// planar-quad, conical planar-quad and strips rationalisations ([`compare`]). `methods`
+    /// is a JSON list of names (`solver`, `pq`, `pq-conical`, `strips`; empty: all).
+    /// `progress(stage, fraction)` is called per method. Returns the rows as JSON.
+    pub fn compare(&mut self, options: &str, methods: &str, progress: &Function) -> Result<String, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("compare options: {e}")))?;
+        apply(&mut p, o)?;
+        let mut list: Vec<String> = serde_json::from_str(methods).map_err(|e| err(format!("compare methods: {e}")))?;
+        if list.is_empty() {
+            list = std::iter::once("solver").chain(compare::METHODS).map(String::from).collect();
+        }
+        let mut rows = Vec::with_capacity(list.len());
+        let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
+        for (i, m) in list.iter().enumerate() {
+            let at = i as f64 / list.len() as f64;
+            api::Progress::report(&mut pr, &format!("compare: {}", compare::label(m)), at);
+            if m == "solver" {
+                if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
+                    let (_, sol) = solve_project(&p, &mut Quiet)?;
+                    self.solved = Some((p.clone(), sol));
+                }
+                let (_, sol) = self.solved.as_ref().expect("solved above");
+                rows.push(compare::row(m, &sol.report, None));
+                continue;
+            }
+            rows.push(match compare::rationalise(&p, m) {
+                Ok((sol, pq)) => compare::row(m, &sol.report, Some(&pq)),
+                Err(e) => compare::failed(m, e),
+            });
+        }
+        api::Progress::report(&mut pr, "compare", 1.0);
+        serde_json::to_string(&rows).map_err(err)
+    }
+
+    /// Aborts the instance on purpose inside a `&mut self` method, as running out of memory in
+    /// a solve does (`handle_alloc_error` → abort → a wasm `unreachable` trap, no panic hook):
+    /// the trap leaves this object borrowed, so the page must replace the worker. For tests.
+    pub fn debug_abort(&mut self) {
+        self.pending.clear();
+        std::process::abort();
     }
 
     /// The loaded surface alone (shown before the first solve): `{centre, radius,
