@@ -6,10 +6,14 @@
 //! iterations (LM fits, registrations, the discrete step's ties) amplify that to 1e-5 in a
 //! report. Calling one implementation on both targets makes the reports equal
 //! (`tests/node/determinism.test.mjs`). Arithmetic, `sqrt`, `mul_add` and `powi` are exact or
-//! the same code on both targets and stay as they are; glam's own trigonometry (axis-angle
-//! rotations) goes through `libm` by its `libm` feature (Cargo.toml).
+//! the same code on both targets and stay as they are. Of glam's functions that use std's
+//! trigonometry only `DMat3::from_axis_angle` matters to the solver: [`mat3_from_axis_angle`].
+//! (glam's `libm` feature would do it too, but it also sends `sqrt`, `floor` … through libm,
+//! which in wasm on stable Rust is a software `sqrt`: slower, for nothing.)
 //!
 //! Use as `m::atan2(y, x)` in place of `y.atan2(x)` (`use crate::math as m;`).
+
+use glam::{DMat3, DVec3};
 
 pub use libm::{acos, asin, atan, atan2, cbrt, cos, exp, hypot, pow as powf, sin, tan};
 
@@ -31,6 +35,23 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+/// The rotation by `angle` about the unit `axis` (glam's `DMat3::from_axis_angle`, whose sine
+/// and cosine would come from std: same formula, [`sin_cos`] here).
+#[inline]
+pub fn mat3_from_axis_angle(axis: DVec3, angle: f64) -> DMat3 {
+    let (sin, cos) = sin_cos(angle);
+    let (xsin, ysin, zsin) = (axis * sin).into();
+    let (x, y, z) = axis.into();
+    let (x2, y2, z2) = (axis * axis).into();
+    let omc = 1.0 - cos;
+    let (xyomc, xzomc, yzomc) = (x * y * omc, x * z * omc, y * z * omc);
+    DMat3::from_cols(
+        DVec3::new(x2 * omc + cos, xyomc + zsin, xzomc - ysin),
+        DVec3::new(xyomc - zsin, y2 * omc + cos, yzomc + xsin),
+        DVec3::new(xzomc + ysin, yzomc - xsin, z2 * omc + cos),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -50,6 +71,9 @@ mod tests {
             if x > 0.0 {
                 assert!(close(ln(x), x.ln()) && close(powf(x, -0.25), x.powf(-0.25)));
             }
+            let axis = DVec3::new(0.3, -0.5, 0.8).normalize();
+            let (r, g) = (mat3_from_axis_angle(axis, x), DMat3::from_axis_angle(axis, x));
+            assert!(r.abs_diff_eq(g, 1e-15), "{r} vs {g}");
             let c = (x / 7.0).clamp(-1.0, 1.0);
             assert!(close(acos(c), c.acos()) && close(asin(c), c.asin()));
         }

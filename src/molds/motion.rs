@@ -26,7 +26,7 @@ impl Motion {
     }
     /// Rotation by `angle` (radians) about the unit `axis`, then translation.
     pub fn from_axis_angle(axis: DVec3, angle: f64, translation: DVec3) -> Self {
-        Motion { rotation: DMat3::from_axis_angle(axis, angle), translation }
+        Motion { rotation: m::mat3_from_axis_angle(axis, angle), translation }
     }
     /// Mold → world.
     #[inline]

@@ -72,7 +72,7 @@ fn exp_so3(w: DVec3) -> DMat3 {
     if th < 1e-12 {
         return DMat3::IDENTITY;
     }
-    DMat3::from_axis_angle(w / th, th)
+    m::mat3_from_axis_angle(w / th, th)
 }
 
 /// Optimises the motions of `p`'s analytic panels in place. Returns the final energy.
