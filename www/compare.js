@@ -9,7 +9,7 @@ const esc = (s) => String(s).replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`)
 /// Fills the table: one row per method (cost, kink, divergence, deviation, valid) and a line
 /// under it with the panels by type (or the reason the method could not run).
 export function renderCompare(table, rows) {
-  if (!rows) { table.innerHTML = '<tr><td class="muted">press Compare</td></tr>'; return; }
+  if (!rows) { table.innerHTML = '<tr><td class="muted">press Compare: the solver beside planar quads (PQ), conical PQ and developable strips</td></tr>'; return; }
   let h = '<thead><tr><th>method</th><th>cost</th><th>max kink °</th><th>max div. mm</th><th>max dev. mm</th><th>valid</th></tr></thead><tbody>';
   for (const r of rows) {
     if (r.error) {
@@ -21,7 +21,7 @@ export function renderCompare(table, rows) {
       `<td data-key="kink">${fmt(r.max_kink_deg)}</td><td data-key="divergence">${fmt(r.max_divergence_mm)}</td>` +
       `<td data-key="deviation">${fmt(r.max_deviation_mm, 1)}</td><td data-key="valid">${r.valid ? 'yes' : 'no'}</td></tr>` +
       `<tr data-method="${esc(r.method)}" class="sub"><td colspan="6" data-key="panels">${r.panels} panels: ` +
-      `${types.map((t) => `${esc(t)} ${r.panels_by_type[t]}`).join(', ')}${r.molds ? ` · ${r.molds} molds` : ''}` +
+      `${types.map((t) => `${esc(t)} ${r.panels_by_type[t]}`).join(', ')}${r.molds ? ` · ${r.molds} mold${r.molds === 1 ? '' : 's'}` : ''}` +
       `${r.planarity_mm != null ? ` · planarity ${r.planarity_mm.toExponential(1)} mm` : ''}</td></tr>`;
   }
   table.innerHTML = h + '</tbody>';

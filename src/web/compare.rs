@@ -45,10 +45,10 @@ pub struct Row {
 /// The label shown for a method.
 pub fn label(method: &str) -> String {
     match method {
-        "solver" => "solver (curved panels)".into(),
-        "pq" => "planar-quad mesh".into(),
-        "pq-conical" => "conical planar-quad mesh".into(),
-        "strips" => format!("developable strips (2^{STRIPS_REFINE} per quad)"),
+        "solver" => "solver".into(),
+        "pq" => "PQ mesh".into(),
+        "pq-conical" => "conical PQ mesh".into(),
+        "strips" => format!("strips ({} per quad)", 1usize << STRIPS_REFINE),
         m => m.into(),
     }
 }
