@@ -11,6 +11,7 @@
 //! the max-norm the thresholds are stated in.
 
 use glam::{DMat3, DVec3};
+use crate::math as m;
 
 use crate::molds::{project_world, MoldType, Motion};
 use crate::problem::Problem;
@@ -73,7 +74,7 @@ fn exp_so3(w: DVec3) -> DMat3 {
     if th < 1e-12 {
         return DMat3::IDENTITY;
     }
-    DMat3::from_axis_angle(w / th, th)
+    m::mat3_from_axis_angle(w / th, th)
 }
 
 /// Optimises the motions of `p`'s analytic panels in place. Returns the final energy.
@@ -132,7 +133,7 @@ pub fn optimise(problem: &Problem, p: &mut Paneling, settings: &ContinuousSettin
             let (pi, ni) = p.project(problem, s.i, c);
             let (pj, nj) = p.project(problem, s.j, c);
             let div = (pi - pj).length() / (problem.divergence_limit(s.e, s.k) * 0.9);
-            let kink = ni.cross(nj).length().atan2(ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
+            let kink = m::atan2(ni.cross(nj).length(), ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
             if div > 1.0 {
                 s.w_div *= 1.0 + 4.0 * (div - 1.0).min(4.0);
                 any = true;
