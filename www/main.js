@@ -210,7 +210,8 @@ async function solve(options = {}) {
   app.solving = token;
   setStatus('solving', 'solving…', 0);
   try {
-    const r = await app.worker.solve(opts, (stage, f) => {
+    // warm: a change of the kink threshold alone re-uses the worker's fits and registrations.
+    const r = await app.worker.solve({ ...opts, warm: true }, (stage, f) => {
       if (app.solving === token) setStatus('solving', `${stage}…`, f);
     });
     if (app.solving !== token) throw new Error('superseded');

@@ -136,6 +136,26 @@ for (const backend of BACKENDS) {
       await context.close();
     });
 
+    test('a kink change re-solves warm (the report says so); a divergence change solves cold', async () => {
+      const { page, context } = await small();
+      const r = await page.evaluate(async () => {
+        const warmed = (rep) => rep.messages.some((m) => /^warm-started/.test(m));
+        await window.paneling.solve({ kink_deg: 1.5, divergence_mm: 3.25 });
+        const a = window.paneling.report();
+        await window.paneling.solve({ kink_deg: 2.5, divergence_mm: 3.25 });
+        const b = window.paneling.report();
+        await window.paneling.solve({ kink_deg: 2.5, divergence_mm: 4 });
+        const c = window.paneling.report();
+        return { b: warmed(b), c: warmed(c), kinks: [a.thresholds.kink_deg, b.thresholds.kink_deg], valid: [a.valid, b.valid, c.valid], bFit: b.seconds.fit ?? 0, aFit: a.seconds.fit ?? 0 };
+      });
+      assert.deepEqual(r.kinks, [1.5, 2.5]);
+      assert.deepEqual(r.valid, [true, true, true]);
+      assert.ok(r.b, 'the kink-only change is warm-started');
+      assert.ok(!r.c, 'a divergence change is solved cold');
+      assert.ok(r.bFit < r.aFit, `the warm solve skips the local fits (${r.bFit} s vs ${r.aFit} s)`);
+      await context.close();
+    });
+
     test('a worker panic is shown and the worker respawned', async () => {
       const { page, context } = await small();
       const msg = await page.evaluate(() => window.paneling._debugPanic().then(() => null, (e) => e.message));
