@@ -181,7 +181,7 @@ impl Session {
             api::Progress::report(&mut pr, &format!("compare: {}", compare::label(m)), at);
             if m == "solver" {
                 if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-                    let (_, sol) = solve_project(&p, &mut Quiet)?;
+                    let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
                     self.solved = Some((p.clone(), sol));
                 }
                 let (_, sol) = self.solved.as_ref().expect("solved above");
