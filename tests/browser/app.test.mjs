@@ -139,7 +139,7 @@ for (const backend of BACKENDS) {
     test('a kink change re-solves warm (the report says so); a divergence change solves cold', async () => {
       const { page, context } = await small();
       const r = await page.evaluate(async () => {
-        const warmed = (rep) => rep.messages.some((m) => /^warm-started/.test(m));
+        const warmed = (rep) => (rep.messages ?? []).some((m) => /^warm-started/.test(m));
         await window.paneling.solve({ kink_deg: 1.5, divergence_mm: 3.25 });
         const a = window.paneling.report();
         await window.paneling.solve({ kink_deg: 2.5, divergence_mm: 3.25 });
