@@ -2,8 +2,11 @@
 //! and the pruned (candidate mold, segment) registrations that say which segments a mold covers.
 
 use glam::DVec3;
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
 
 use crate::io::error::Error;
+use crate::molds::frame::Sym;
 use crate::molds::{fit_local, register, register_within, signature, signature_distance, Fit, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
@@ -137,17 +140,9 @@ pub fn coverage(
     radius: f64,
     max_pairs: usize,
     coarse: &[Coarse],
+    index: &SigIndex,
 ) -> Vec<(usize, crate::molds::Motion, f64)> {
-    let mut near: Vec<(f64, usize)> = fits
-        .iter()
-        .enumerate()
-        .filter_map(|(f, sf)| {
-            let d = signature_distance(sig, &sf.sigs[ti]);
-            (d <= radius).then_some((d, f))
-        })
-        .collect();
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    near.truncate(max_pairs);
+    let near = index.near(ti, sig, radius, max_pairs);
     let mut out = Vec::new();
     for (_, f) in near {
         let init = fits[f].fits[ti].as_ref().map(|x| &x.motion);
@@ -172,4 +167,45 @@ pub fn coverage(
         }
     }
     out
+}
+
+/// Per mold type, the segments' own-fit signatures in an R-tree (each under its 8 square
+/// symmetries, so that a Euclidean ball query answers [`signature_distance`] balls): the pairs a
+/// candidate is registered to come from a ball query instead of a scan over all segments.
+#[derive(Clone)]
+pub struct SigIndex {
+    trees: Vec<RTree<GeomWithData<[f64; 6], usize>>>,
+}
+
+impl SigIndex {
+    pub fn build(fits: &[SegmentFits], types: usize) -> SigIndex {
+        let trees = (0..types)
+            .map(|ti| {
+                let pts = fits
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, sf)| sf.sigs[ti].iter().all(|v| v.is_finite()))
+                    .flat_map(|(f, sf)| Sym::ALL.into_iter().map(move |s| GeomWithData::new(s.apply(&sf.sigs[ti]), f)))
+                    .collect();
+                RTree::bulk_load(pts)
+            })
+            .collect();
+        SigIndex { trees }
+    }
+
+    /// Segments whose type-`ti` signature is within `radius` of `sig` (signature distance),
+    /// nearest first (ties by segment), at most `max` of them.
+    pub fn near(&self, ti: usize, sig: &[f64; 6], radius: f64, max: usize) -> Vec<(f64, usize)> {
+        let mut best: Vec<(f64, usize)> = Vec::new();
+        for g in self.trees[ti].locate_within_distance(*sig, radius * radius) {
+            let d = (0..6).map(|i| (g.geom()[i] - sig[i]).powi(2)).sum::<f64>().sqrt();
+            best.push((d, g.data));
+        }
+        // One entry per segment: its nearest symmetric image.
+        best.sort_by(|a, b| a.1.cmp(&b.1).then(a.0.total_cmp(&b.0)));
+        best.dedup_by_key(|x| x.1);
+        best.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        best.truncate(max);
+        best
+    }
 }

@@ -17,7 +17,7 @@ use crate::geom::sampling::normal_on_side;
 use crate::molds::project_world;
 
 use super::accept::{build_sites, SegmentSites, Tolerance};
-use super::candidates::{best_fit, Coarse, coverage, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
+use super::candidates::{best_fit, Coarse, coverage, SigIndex, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
 use super::discrete::{self, Assignment, Instance};
 use super::Progress;
 
@@ -67,6 +67,8 @@ pub struct Prepared {
     pub tol: Tolerance,
     pub fits: Vec<SegmentFits>,
     pub coarse: Vec<Coarse>,
+    /// The own-fit signatures by type, for the registration pair queries.
+    pub index: SigIndex,
     /// Per edge and sample, the common reference normal.
     pub reference: Vec<Vec<DVec3>>,
 }
@@ -100,7 +102,8 @@ pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn P
         .collect();
     let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
     rate_fits(problem, &mut fits, &sites, &tol);
-    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference })
+    let index = SigIndex::build(&fits, types.len());
+    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference, index })
 }
 
 impl Prepared {
@@ -111,7 +114,7 @@ impl Prepared {
         let reference: Vec<Vec<DVec3>> = self.reference.clone();
         let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
         rate_fits(problem, &mut fits, &sites, &tol);
-        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference }
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference, index: self.index.clone() }
     }
 }
 
@@ -205,7 +208,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let n = kept.len();
         let mut covered = vec![false; prep.fits.len()];
         let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index);
             for (f, _, b) in &covers {
                 covered[*f] |= *b <= 1.0;
             }
@@ -285,7 +288,7 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
         // A refit serves its group and its neighbourhood: a short registration list suffices.
-        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse);
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index);
         // The group itself, with the refit's motions, where the wider search missed a member
         // (or found a worse placement).
         for (k, (s, _)) in group.iter().enumerate() {
