@@ -19,8 +19,33 @@ pub fn normal_on_side(surface: &Surface, p: DVec3, toward: DVec3) -> DVec3 {
         return surface.closest(p).normal;
     }
     let h = surface.closest(p + d * (SIDE_NUDGE * (len.min(1.0) / len)));
-    let bary = surface.barycentric(h.triangle, p);
-    surface.smooth_normal(h.triangle, bary)
+    let t = side_of_edge(surface, &h, d);
+    let bary = surface.barycentric(t, p);
+    surface.smooth_normal(t, bary)
+}
+
+/// The triangle of `h` or, when `h` lies on an edge of it (the nudged point fell in a crease
+/// edge's own normal wedge, where the two triangles tie and the BVH's pick is rounding), the one
+/// of the two triangles that `d` points into.
+fn side_of_edge(surface: &Surface, h: &super::surface::Hit, d: DVec3) -> usize {
+    let t = h.triangle;
+    let Some(k) = (0..3).find(|&k| h.bary[k] < 1e-9) else { return t };
+    let Some(nb) = surface.neighbours[t][(k + 1) % 3] else { return t };
+    let (tv, nv) = (surface.triangles[t], surface.triangles[nb as usize]);
+    let Some(&apex_nb) = nv.iter().find(|i| !tv.contains(i)) else { return t };
+    let at = |i: u32| surface.vertices[i as usize];
+    let (a, b) = (at(tv[(k + 1) % 3]), at(tv[(k + 2) % 3]));
+    let e = (b - a).normalize_or_zero();
+    // The direction from the edge into each triangle, across the edge.
+    let into = |x: DVec3| {
+        let r = x - a;
+        (r - e * r.dot(e)).normalize_or_zero()
+    };
+    if d.dot(into(at(apex_nb))) > d.dot(into(at(tv[k]))) {
+        nb as usize
+    } else {
+        t
+    }
 }
 
 /// Curve points of one layout edge: `n` chord samples (endpoints included) projected onto F

@@ -103,7 +103,10 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         }
     }
     // Projection of a reported point: (distance to the panel's surface, unit normal there).
-    let panel_at = |i: usize, p: DVec3| -> (f64, DVec3) {
+    // Distance of p to panel i, the panel's normal there (front side), and the rounding a foot
+    // computed in mold coordinates carries sideways: 16 ε of the magnitudes involved (a nearly
+    // flat cone with its apex 10⁴ panel sizes away puts the panel at mold coordinates ~1e7).
+    let panel_at = |i: usize, p: DVec3| -> (f64, DVec3, f64) {
         let rp = &report.panels[i];
         let centre = problem.segments[rp.segment].fan.centre;
         match &shapes[rp.mold] {
@@ -113,11 +116,12 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
                 let (c, n) = s.project(q);
                 let nw = r * n;
                 let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
-                ((q - c).length(), if nw.dot(front) < 0.0 { -nw } else { nw })
+                let slack = 16.0 * f64::EPSILON * (q.length() + t.length() + p.length());
+                ((q - c).length(), if nw.dot(front) < 0.0 { -nw } else { nw }, slack)
             }
             _ => {
                 let h = problem.surface.closest(p);
-                (h.distance, normal_on_side(&problem.surface, h.point, centre))
+                (h.distance, normal_on_side(&problem.surface, h.point, centre), 0.0)
             }
         }
     };
@@ -170,15 +174,15 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         for k in 0..n {
             let c = v(s.curve_points[k]);
             let (pi, pj) = (v(s.points_i[k]), v(s.points_j[k]));
-            let (di, ni) = panel_at(s.panels[0], pi);
-            let (dj, nj) = panel_at(s.panels[1], pj);
-            for (d, p, nn, pid, name) in [(di, pi, ni, s.panels[0], "points_i"), (dj, pj, nj, s.panels[1], "points_j")] {
+            let (di, ni, si_) = panel_at(s.panels[0], pi);
+            let (dj, nj, sj_) = panel_at(s.panels[1], pj);
+            for (d, p, nn, slack, pid, name) in [(di, pi, ni, si_, s.panels[0], "points_i"), (dj, pj, nj, sj_, s.panels[1], "points_j")] {
                 if d > on_tol {
                     bad(format!("seam {si} sample {k}: {name} is {:.3e} m off panel {pid}", d / unit_m));
                 }
                 let analytic = report.panels[pid].kind != "custom";
                 let cp = c - p;
-                if analytic && cp.length() > 1e-9 * unit_m && cp.cross(nn).length() > 1e-6 * cp.length() {
+                if analytic && cp.length() > 1e-9 * unit_m && cp.cross(nn).length() > 1e-6 * cp.length() + slack {
                     bad(format!("seam {si} sample {k}: {name} is not the closest point of panel {pid} to the curve point"));
                 }
             }
@@ -211,7 +215,7 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         }
         for &p in pts {
             let p = v(p);
-            let (d, _) = panel_at(i, p);
+            let (d, _, _) = panel_at(i, p);
             if d > on_tol {
                 bad(format!("panel {i}: interior point {p:?} is {:.3e} m off the panel", d / unit_m));
             }
