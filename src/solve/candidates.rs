@@ -141,6 +141,7 @@ pub fn coverage(
     max_pairs: usize,
     coarse: &[Coarse],
     index: &SigIndex,
+    trial_ok: f64,
 ) -> Vec<(usize, crate::molds::Motion, f64)> {
     let near = index.near(ti, sig, radius, max_pairs);
     let mut out = Vec::new();
@@ -153,10 +154,12 @@ pub fn coverage(
         if trial.max > bound {
             continue;
         }
-        // The trial's own placement, judged on all samples, is often already acceptable;
-        // otherwise the registration on all samples refines it.
+        // The trial's own placement, judged on all samples, is kept when it is good enough for
+        // the strictest share it will be judged at (badness ≤ `trial_ok` here); otherwise the
+        // registration on all samples refines it (a trial placement kept at a loose share
+        // would fail the strict one that the full registration passes).
         let b = badness(problem, f, &sites[f], shape, &trial.motion, tol);
-        if b <= 1.0 {
+        if b <= trial_ok {
             out.push((f, trial.motion, b));
             continue;
         }

@@ -208,7 +208,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let n = kept.len();
         let mut covered = vec![false; prep.fits.len()];
         let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index);
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, settings.share / prep.tol.share);
             for (f, _, b) in &covers {
                 covered[*f] |= *b <= 1.0;
             }
@@ -288,7 +288,7 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         let (s0, m0) = (group[0].0, new_motions[0]);
         let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
         // A refit serves its group and its neighbourhood: a short registration list suffices.
-        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index);
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index, 1.0);
         // The group itself, with the refit's motions, where the wider search missed a member
         // (or found a worse placement).
         for (k, (s, _)) in group.iter().enumerate() {
