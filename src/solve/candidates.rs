@@ -163,10 +163,15 @@ pub fn coverage(
             out.push((f, trial.motion, b));
             continue;
         }
+        // The refined placement fits the samples best in RMS, not always in the worst sample:
+        // keep whichever of the two is better by badness.
         let s = samples(problem, f);
-        if let Some(r) = register(shape, &s, Some(&trial.motion)) {
-            let b = badness(problem, f, &sites[f], shape, &r.motion, tol);
-            out.push((f, r.motion, b));
+        match register(shape, &s, Some(&trial.motion)) {
+            Some(r) => {
+                let br = badness(problem, f, &sites[f], shape, &r.motion, tol);
+                out.push(if br <= b { (f, r.motion, br) } else { (f, trial.motion, b) });
+            }
+            None => out.push((f, trial.motion, b)),
         }
     }
     out

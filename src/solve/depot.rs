@@ -41,6 +41,11 @@ pub struct DepotSettings {
     /// meets the looser share still makes a candidate that covers others at the strict one
     /// (`library`, glass: 3071 against 4096 with candidates at the strict share).
     pub candidate_share: f64,
+    /// Keep a trial registration's placement only when it is good enough for the strict
+    /// share (true), or already when it passes the candidate share (false; cheaper, and the
+    /// refined placement is registered otherwise). Either can leave the strict round with
+    /// repairs to make (see `solve::schedule`); the solver tries the other where it does.
+    pub strict_trials: bool,
     /// Refit rounds of a warm re-solve (the cold solve's refits are kept as candidates).
     pub warm_refit_rounds: usize,
     /// The relaxed rounds of `schedule` run only on layouts of at most this many segments:
@@ -51,7 +56,7 @@ pub struct DepotSettings {
 
 impl Default for DepotSettings {
     fn default() -> Self {
-        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], candidate_share: 0.8, warm_refit_rounds: 1, relaxed_max_segments: 200 }
+        DepotSettings { share: 0.49, pair_radius: 2.0, merge_radius: 0.3, max_pairs: 150, refit_rounds: 2, schedule: &[0.49, 0.8], candidate_share: 0.8, strict_trials: false, warm_refit_rounds: 1, relaxed_max_segments: 200 }
     }
 }
 
@@ -208,7 +213,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let n = kept.len();
         let mut covered = vec![false; prep.fits.len()];
         let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, settings.share / prep.tol.share);
+            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, if settings.strict_trials { settings.share / prep.tol.share } else { 1.0 });
             for (f, _, b) in &covers {
                 covered[*f] |= *b <= 1.0;
             }

@@ -142,54 +142,23 @@ pub fn solve_problem_warm(
                 }
                 Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
                 _ => {
-                    // Schedule: the strict depot (valid by construction), then depots found
-                    // with relaxed shares of the thresholds, pulled back under the thresholds
-                    // by the continuous step; the guarantee makes each valid, the cheapest wins.
-                    let cont = continuous::ContinuousSettings::default();
-                    let relaxed: Vec<depot::Prepared> = settings
-                        .schedule
-                        .iter()
-                        .filter(|s| **s != settings.share && problem.segments.len() <= settings.relaxed_max_segments)
-                        .map(|s| prep.with_share(problem, *s))
-                        .collect();
-                    let preps: Vec<&depot::Prepared> = std::iter::once(&prep).chain(relaxed.iter()).collect();
-                    let wide = relaxed.iter().find(|p| p.tol.share == settings.candidate_share);
-                    let owned;
-                    let wide = match wide {
-                        Some(w) => w,
-                        None => {
-                            owned = prep.with_share(problem, settings.candidate_share.max(settings.share));
-                            &owned
-                        }
-                    };
                     lap("fit", &mut seconds);
-                    let panelings = depot::search(problem, &preps, wide, &settings, progress, &mut seconds, &mut registered)?;
-                    // search timed its own stages (register, discrete, refit): restart the lap.
-                    lap("search", &mut BTreeMap::new());
-                    let mut best: Option<(f64, Paneling)> = None;
-                    for (round, mut p) in panelings.into_iter().enumerate() {
-                        // The strict round is valid by construction; the relaxed rounds are pulled
-                        // back under the thresholds by the continuous step, kept only where it does
-                        // not add violations.
-                        let before = evaluate(problem, &p).violations;
-                        if before > 0 {
-                            let mut q = p.clone();
-                            progress.report("continuous", 0.75);
-                            continuous::optimise(problem, &mut q, &cont, progress);
-                            if evaluate(problem, &q).violations <= before {
-                                p = q;
-                            }
+                    let (mut best, mut violated) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
+                    // The strict round is valid by construction only where the custom fallback
+                    // (F itself) meets its neighbours: where it did not, the guarantee can
+                    // cascade. The other trial-placement policy gives another depot; the
+                    // cheaper valid result wins (a cold solve only).
+                    if violated && !warm_started {
+                        let other = depot::DepotSettings { strict_trials: !settings.strict_trials, ..settings };
+                        let mut reg2 = Vec::new();
+                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2)?;
+                        if alt.cost(problem) < best.cost(problem) - 1e-9 {
+                            (best, registered) = (alt, reg2);
                         }
-                        lap("continuous", &mut seconds);
-                        progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
-                        upgrade::guarantee(problem, Some(&prep), &mut p);
-                        lap("guarantee", &mut seconds);
-                        let c = p.cost(problem);
-                        if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
-                            best = Some((c, p));
-                        }
+                        violated = false;
                     }
-                    let best = best.expect("the schedule has at least one round").1;
+                    let _ = violated;
+                    lap("search", &mut BTreeMap::new());
                     *warm = Some(Warm::new(problem, prep, registered));
                     best
                 }
@@ -205,6 +174,62 @@ pub fn solve_problem_warm(
     seconds_add(&mut seconds, "verify", t.seconds());
     progress.report("done", 1.0);
     Ok(out)
+}
+
+/// The schedule of discrete rounds on prepared fits: the strict depot, then (small layouts)
+/// depots at relaxed shares pulled back by the continuous step; each made valid by the
+/// guarantee, the cheapest wins. Also says whether the strict round needed repairs.
+fn schedule(
+    problem: &Problem,
+    prep: &depot::Prepared,
+    settings: &depot::DepotSettings,
+    progress: &mut dyn Progress,
+    seconds: &mut BTreeMap<String, f64>,
+    registered: &mut Vec<candidates::Candidate>,
+) -> Result<(Paneling, bool), Error> {
+    let cont = continuous::ContinuousSettings::default();
+    let relaxed: Vec<depot::Prepared> = settings
+        .schedule
+        .iter()
+        .filter(|s| **s != settings.share && problem.segments.len() <= settings.relaxed_max_segments)
+        .map(|s| prep.with_share(problem, *s))
+        .collect();
+    let preps: Vec<&depot::Prepared> = std::iter::once(prep).chain(relaxed.iter()).collect();
+    let wide = relaxed.iter().find(|p| p.tol.share == settings.candidate_share);
+    let owned;
+    let wide = match wide {
+        Some(w) => w,
+        None => {
+            owned = prep.with_share(problem, settings.candidate_share.max(settings.share));
+            &owned
+        }
+    };
+    let panelings = depot::search(problem, &preps, wide, settings, progress, seconds, registered)?;
+    let mut best: Option<(f64, Paneling)> = None;
+    let mut strict_violated = false;
+    for (round, mut p) in panelings.into_iter().enumerate() {
+        let t = Stopwatch::start();
+        let before = evaluate(problem, &p).violations;
+        strict_violated |= round == 0 && before > 0;
+        if before > 0 {
+            let mut q = p.clone();
+            progress.report("continuous", 0.75);
+            continuous::optimise(problem, &mut q, &cont, progress);
+            if evaluate(problem, &q).violations <= before {
+                p = q;
+            }
+        }
+        seconds_add(seconds, "continuous", t.seconds());
+        let t = Stopwatch::start();
+        progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
+        upgrade::guarantee(problem, Some(prep), &mut p);
+        seconds_add(seconds, "guarantee", t.seconds());
+        let c = p.cost(problem);
+        if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
+            best = Some((c, p));
+        }
+    }
+    Ok((best.expect("the schedule has at least one round").1, strict_violated))
 }
 
 fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {
