@@ -2,13 +2,12 @@
 //! solved natively; prints the wall time per stage and the peak memory.
 //!
 //! `cargo run --release --example stress -- 10000` (the argument is the number of panels,
-//! default 10 000; the layout is the nearest `nu × nv` grid of square ~1.5 m panels, each
-//! 4 × 4 quads of F).
+//! default 10 000; the layout is `paneling::datasets::grid`: the nearest `nu × nv` grid of
+//! square ~1.5 m panels, each 4 × 4 quads of F). `paneling bench` times the same layouts.
 
 use std::time::Instant;
 
-use glam::DVec3;
-use paneling::analytic;
+use paneling::datasets::grid;
 use paneling::problem::Problem;
 use paneling::solve::{solve, Method, Options, Progress};
 
@@ -37,19 +36,10 @@ fn peak_mib() -> Option<f64> {
 
 fn main() {
     let panels: usize = std::env::args().nth(1).map(|a| a.parse().expect("panel count")).unwrap_or(10_000);
-    let nu = (panels as f64).sqrt().round().max(1.0) as usize;
-    let nv = (panels as f64 / nu as f64).round().max(1.0) as usize;
-    let side = 1.5;
-    let (w, h) = (nu as f64 * side, nv as f64 * side);
-    // Gently double-curved: radii of curvature about 40 m and 70 m at the centre, plus a soft
-    // wave, so that flat panels are not enough at the default thresholds (a 1.5 m panel's
-    // sagitta is about 7 mm) and the depot has to choose curved molds.
-    let f = move |u: f64, v: f64| {
-        let (x, y) = ((u - 0.5) * w, (v - 0.5) * h);
-        DVec3::new(x, y, x * x / 80.0 + y * y / 140.0 + 0.5 * (x / 15.0).sin() * (y / 20.0).cos())
-    };
+    let (nu, nv) = grid::dims(panels);
     let t0 = Instant::now();
-    let project = analytic::grid_project(&f, nu, nv, 4);
+    let project = grid::project(panels);
+    let side = grid::SIDE;
     println!(
         "stress: {nu} x {nv} = {} panels of {side} m, F {} triangles, layout {} vertices",
         nu * nv,

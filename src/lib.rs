@@ -5,12 +5,14 @@
 //! on the web `web` hands the result to the renderer.
 
 pub mod analytic;
+pub mod bench;
 pub mod clock;
 pub mod cost;
 pub mod datasets;
 pub mod geom;
 pub mod io;
 pub mod molds;
+pub mod par;
 pub mod problem;
 pub mod quality;
 pub mod rational;

@@ -69,8 +69,27 @@ enum Cmd {
         #[arg(long)]
         layout: Option<PathBuf>,
     },
-    /// Time each solver stage on the built-in datasets.
-    Bench,
+    /// Time each solver stage on the built-in datasets and generated layouts (medians).
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Clone)]
+struct BenchArgs {
+    /// Runs per case (the table shows medians).
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Runs per generated layout of 5000 or more panels.
+    #[arg(long = "runs-big", default_value_t = 1)]
+    runs_big: usize,
+    /// Comma-separated cases: facade, tower, library, n100, n400, n1200, n5000, n10000 (default all).
+    #[arg(long, value_delimiter = ',')]
+    only: Option<Vec<String>>,
+    /// Write one row per case and stage: case,panels,stage,median_s,min_s,max_s,runs.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Solver threads (needs the `parallel` feature; default 1, or RAYON_NUM_THREADS if set).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args, Clone)]
@@ -329,7 +348,7 @@ fn run(cli: Cli) -> Result<(), Fail> {
         Cmd::Sweep { input, kinks, divergences, out } => run_sweep(&input, &kinks, &divergences, &out),
         Cmd::Example { name, out } => run_example(&name, &out),
         Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
-        Cmd::Bench => Err(Fail(2, "not implemented yet: bench".into())),
+        Cmd::Bench(a) => run_bench(&a),
     }
 }
 
@@ -361,6 +380,64 @@ fn run_sweep(input: &InputArgs, kinks: &[f64], divergences: &[f64], out: &Path) 
         csv.push_str(&format!(",{},{},{},{},{}\n", r.summary.max_kink_deg, r.summary.max_divergence_mm, r.summary.max_deviation_mm, r.valid, r.seconds["total"]));
     }
     write_atomic(out, csv.as_bytes())
+}
+
+fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
+    use paneling::bench::{self, Case};
+    if a.runs == 0 || a.runs_big == 0 {
+        return Err(Fail(2, "--runs and --runs-big must be at least 1".into()));
+    }
+    let names = match &a.only {
+        Some(list) => bench::parse_only(list).map_err(|e| Fail(2, e))?,
+        None => bench::case_names(),
+    };
+    // Single-threaded unless asked: the targets are single-threaded.
+    let env = std::env::var("RAYON_NUM_THREADS").ok().filter(|s| !s.is_empty());
+    let threads = match (a.threads, &env) {
+        (Some(n), _) => Some(n),
+        (None, Some(v)) => Some(v.parse().map_err(|_| Fail(2, format!("RAYON_NUM_THREADS={v:?} is not a thread count")))?),
+        (None, None) => Some(1),
+    };
+    if let Some(n) = threads {
+        paneling::par::set_threads(n).map_err(|e| Fail(2, e))?;
+    }
+    let par = if paneling::par::ENABLED { "rayon" } else { "no `parallel` feature" };
+    println!("machine: {}", bench::Machine::detect());
+    println!(
+        "threads: {} ({par}); runs: {} per case, {} for generated layouts of ≥ {} panels (--runs-big); medians in seconds",
+        paneling::par::threads(), a.runs, a.runs_big, bench::BIG
+    );
+    let mut timings = Vec::new();
+    for name in &names {
+        let case = Case::build(name).map_err(|e| Fail(2, e))?;
+        let runs = if case.big() { a.runs_big } else { a.runs };
+        eprintln!("bench {name}: {} panels, {runs} run(s)", case.panels);
+        let t = bench::time_case(&case, runs, &mut |k, s| {
+            eprintln!("  run {}/{runs}: total {:.3} s", k + 1, s.get("total").copied().unwrap_or(f64::NAN));
+        })?;
+        timings.push(t);
+        // Rewritten after every case, so an interrupted long run keeps what it measured.
+        if let Some(p) = &a.csv {
+            write_atomic(p, bench::csv(&timings).as_bytes())?;
+        }
+    }
+    println!();
+    print!("{}", bench::table(&timings));
+    println!();
+    match bench::growth(&timings) {
+        Some(g) => {
+            let pts: Vec<String> = g.points.iter().map(|(c, n, t)| format!("{c} ({n} panels, {} s)", bench::format_seconds(*t))).collect();
+            println!("growth: total time ∝ n^{:.2} (least squares of ln total on ln n over {})", g.exponent, pts.join(", "));
+        }
+        None => println!(
+            "growth: not fitted (needs two or more generated layouts of ≥ {} panels: n1200, n5000, n10000)",
+            bench::GROWTH_FROM
+        ),
+    }
+    if let Some(p) = &a.csv {
+        eprintln!("csv: {}", p.display());
+    }
+    Ok(())
 }
 
 fn run_example(name: &str, out: &Path) -> Result<(), Fail> {

@@ -7,8 +7,10 @@
 //! the ground and suggested thresholds. Layout vertices are copies of F vertices (the layout is
 //! a sub-grid, or for the library a dual, of F's own vertices), so they lie exactly on F.
 //! Both meshes wind counter-clockwise as seen from the front side (outwards / towards viewers).
+//! [`grid`] generates layouts of any size (benchmarks, stress runs).
 
 pub mod facade;
+pub mod grid;
 pub mod library;
 pub mod to_project;
 pub mod tower;

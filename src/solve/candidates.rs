@@ -56,24 +56,27 @@ pub fn local_fits(
 ) -> Result<Vec<SegmentFits>, Error> {
     let n = problem.layout.faces.len();
     let mut out = Vec::with_capacity(n);
-    for f in 0..n {
-        if f % 16 == 0 {
-            if progress.cancelled() {
-                return Err(Error::Cancelled);
+    // Chunks of 16 segments per thread: progress and cancellation between chunks, the fits of
+    // a chunk mapped in parallel with the `parallel` feature (results in segment order).
+    let chunk = 16 * crate::par::threads();
+    for start in (0..n).step_by(chunk) {
+        if progress.cancelled() {
+            return Err(Error::Cancelled);
+        }
+        progress.report("fit", from + (to - from) * start as f64 / n as f64);
+        out.extend(crate::par::map_range(start..(start + chunk).min(n), |f| {
+            let s = samples(problem, f);
+            let mut fits = Vec::with_capacity(types.len());
+            let mut sigs = Vec::with_capacity(types.len());
+            let mut bad = Vec::with_capacity(types.len());
+            for &t in types {
+                let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+                sigs.push(fit.as_ref().map(|x| signature(x, &s)).unwrap_or([f64::INFINITY; 6]));
+                bad.push(f64::INFINITY);
+                fits.push(fit);
             }
-            progress.report("fit", from + (to - from) * f as f64 / n as f64);
-        }
-        let s = samples(problem, f);
-        let mut fits = Vec::with_capacity(types.len());
-        let mut sigs = Vec::with_capacity(types.len());
-        let mut bad = Vec::with_capacity(types.len());
-        for &t in types {
-            let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
-            sigs.push(fit.as_ref().map(|x| signature(x, &s)).unwrap_or([f64::INFINITY; 6]));
-            bad.push(f64::INFINITY);
-            fits.push(fit);
-        }
-        out.push(SegmentFits { fits, sigs, bad });
+            SegmentFits { fits, sigs, bad }
+        }));
     }
     Ok(out)
 }

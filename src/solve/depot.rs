@@ -178,8 +178,8 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let kept = dedup_candidates(&prep.fits, ti, settings.merge_radius * delta);
         let n = kept.len();
         let mut covered = vec![false; prep.fits.len()];
-        let add = |shape: Shape, sig: [f64; 6], cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
-            let covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        let cover = |shape: &Shape, sig: &[f64; 6]| coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, shape, sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse);
+        let add = |shape: Shape, sig: [f64; 6], covers: Vec<_>, cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
             for (f, _, _) in &covers {
                 covered[*f] = true;
             }
@@ -187,21 +187,26 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 cands.push(Candidate { shape, type_index: ti, sig, covers });
             }
         };
-        for (k, (_, shape, sig)) in kept.into_iter().enumerate() {
-            if k % 8 == 0 {
-                if progress.cancelled() {
-                    return Err(Error::Cancelled);
-                }
-                progress.report("register", 0.4 + 0.3 * (ti as f64 + k as f64 / n.max(1) as f64) / prep.types.len() as f64);
+        // Chunks of 8 candidates per thread: their coverages are computed (in parallel with
+        // the `parallel` feature), then added in candidate order.
+        let chunk = 8 * crate::par::threads();
+        for (c, group) in kept.chunks(chunk).enumerate() {
+            if progress.cancelled() {
+                return Err(Error::Cancelled);
             }
-            add(shape, sig, &mut cands, &mut covered);
+            progress.report("register", 0.4 + 0.3 * (ti as f64 + (c * chunk) as f64 / n.max(1) as f64) / prep.types.len() as f64);
+            let covers = crate::par::map(group, |(_, shape, sig)| cover(shape, sig));
+            for ((_, shape, sig), covers) in group.iter().zip(covers) {
+                add(shape.clone(), *sig, covers, &mut cands, &mut covered);
+            }
         }
         // A segment whose own fit is acceptable but that no kept candidate covers (it was
         // merged into a neighbour in signature space that does not fit it) gets its own.
         for f in 0..prep.fits.len() {
             if !covered[f] && prep.fits[f].bad[ti] <= 1.0 {
                 let fit = prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
-                add(fit.shape.clone(), prep.fits[f].sigs[ti], &mut cands, &mut covered);
+                let covers = cover(&fit.shape, &prep.fits[f].sigs[ti]);
+                add(fit.shape.clone(), prep.fits[f].sigs[ti], covers, &mut cands, &mut covered);
             }
         }
     }

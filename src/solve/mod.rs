@@ -149,8 +149,9 @@ pub fn solve_problem(
     };
     progress.report("verify", 0.95);
     let t = Stopwatch::start();
-    let out = finish(problem, &paneling, &mut seconds, clock);
-    seconds_add(&mut seconds, "verify", t.seconds());
+    let mut out = finish(problem, &paneling, &mut seconds, clock);
+    // finish built the report from `seconds`: the verify time goes into the report itself.
+    out.report.seconds.insert("verify".to_string(), t.seconds());
     progress.report("done", 1.0);
     Ok(out)
 }
