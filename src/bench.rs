@@ -256,6 +256,11 @@ impl std::fmt::Display for Machine {
     }
 }
 
+/// The 1-minute load average from /proc/loadavg (Linux), to judge how noisy a run was.
+pub fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -402,7 +402,8 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
         paneling::par::set_threads(n).map_err(|e| Fail(2, e))?;
     }
     let par = if paneling::par::ENABLED { "rayon" } else { "no `parallel` feature" };
-    println!("machine: {}", bench::Machine::detect());
+    let load = || bench::load_average().map_or("unknown".into(), |l| format!("{l:.2}"));
+    println!("machine: {}; load average (1 min) at start: {}", bench::Machine::detect(), load());
     println!(
         "threads: {} ({par}); runs: {} per case, {} for generated layouts of ≥ {} panels (--runs-big); medians in seconds",
         paneling::par::threads(), a.runs, a.runs_big, bench::BIG
@@ -434,6 +435,7 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
             bench::GROWTH_FROM
         ),
     }
+    println!("load average (1 min) at the end: {}", load());
     if let Some(p) = &a.csv {
         eprintln!("csv: {}", p.display());
     }
