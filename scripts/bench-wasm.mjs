@@ -2,15 +2,17 @@
 // of `bash scripts/build.sh`, in dist/pkg) in Node, solves the built-in datasets through the
 // same Session API the page's worker uses, and prints the median of the report's stage seconds.
 // With the CSV of `paneling bench --csv` (--native) it also prints the wasm/native ratio per
-// stage.
+// stage. On a shared machine whose load drifts, --paired BIN runs `BIN bench --only CASE --runs 1`
+// before each wasm run instead (native and wasm runs interleaved), and takes the ratio of those.
 //
 //   node scripts/bench-wasm.mjs [--runs N] [--all] [--only facade,library] [--pkg dist/pkg]
-//                               [--native native.csv] [--csv wasm.csv]
+//                               [--native native.csv | --paired target/release/paneling] [--csv wasm.csv]
 //
 // Default: facade only, 5 runs. --all: facade, tower and library.
 
-import { readFileSync, writeFileSync, existsSync } from 'node:fs';
-import { resolve } from 'node:path';
+import { readFileSync, writeFileSync, existsSync, rmSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { resolve, join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import os from 'node:os';
 
@@ -23,7 +25,7 @@ function fail(msg) {
 }
 
 function parseArgs(argv) {
-  const a = { runs: 5, only: ['facade'], pkg: 'dist/pkg', native: null, csv: null };
+  const a = { runs: 5, only: ['facade'], pkg: 'dist/pkg', native: null, paired: null, csv: null };
   for (let i = 0; i < argv.length; i++) {
     const k = argv[i];
     const value = () => {
@@ -46,9 +48,10 @@ function parseArgs(argv) {
       }
       case '--pkg': a.pkg = value(); break;
       case '--native': a.native = value(); break;
+      case '--paired': a.paired = value(); break;
       case '--csv': a.csv = value(); break;
       case '-h': case '--help':
-        console.log('usage: node scripts/bench-wasm.mjs [--runs N] [--all] [--only facade,library] [--pkg dist/pkg] [--native native.csv] [--csv wasm.csv]');
+        console.log('usage: node scripts/bench-wasm.mjs [--runs N] [--all] [--only facade,library] [--pkg dist/pkg] [--native native.csv | --paired target/release/paneling] [--csv wasm.csv]');
         process.exit(0);
       default: fail(`unknown argument ${k} (see --help)`);
     }
@@ -89,13 +92,29 @@ const args = parseArgs(process.argv.slice(2));
 const js = resolve(args.pkg, 'paneling_worker.js');
 const wasm = resolve(args.pkg, 'paneling_worker_bg.wasm');
 if (!existsSync(js) || !existsSync(wasm)) fail(`${args.pkg}: no paneling_worker.js / paneling_worker_bg.wasm (build them with: bash scripts/build.sh)`);
-const native = args.native ? readNative(args.native) : null;
+if (args.native && args.paired) fail('give --native or --paired, not both');
+if (args.paired && !existsSync(args.paired)) fail(`${args.paired}: no such binary (cargo build --release --features cli)`);
+const native = args.native ? readNative(args.native) : args.paired ? {} : null;
+const pairedRuns = {};
+
+/** One native run of `name` by the paired binary: stage → seconds. */
+function nativeRun(name) {
+  const tmp = join(os.tmpdir(), `paneling-bench-paired-${process.pid}.csv`);
+  try {
+    execFileSync(args.paired, ['bench', '--only', name, '--runs', '1', '--csv', tmp], { stdio: ['ignore', 'ignore', 'inherit'] });
+  } catch (e) {
+    fail(`${args.paired} bench --only ${name} failed: ${e.message}`);
+  }
+  const r = readNative(tmp)[name];
+  rmSync(tmp, { force: true });
+  return r;
+}
 
 const mod = await import(pathToFileURL(js).href);
 mod.initSync({ module: readFileSync(wasm) });
 
 console.log(`machine: ${os.cpus()[0]?.model ?? 'unknown CPU'}, ${os.availableParallelism?.() ?? os.cpus().length} cores; Node ${process.version}; wasm ${wasm}`);
-console.log(`runs: ${args.runs} per case (one thread: the worker); medians in seconds`);
+console.log(`runs: ${args.runs} per case (one thread: the worker)${args.paired ? `, each after one native run of ${args.paired} (paired)` : ''}; medians in seconds`);
 
 const results = [];
 for (const name of args.only) {
@@ -104,6 +123,7 @@ for (const name of args.only) {
   console.error(`bench-wasm ${name}: ${summary.layout_faces} panels, ${args.runs} run(s)`);
   const runs = [];
   for (let k = 0; k < args.runs; k++) {
+    if (args.paired) (pairedRuns[name] ??= []).push(nativeRun(name));
     let out;
     try {
       out = session.solve('{}', () => {});
@@ -111,8 +131,9 @@ for (const name of args.only) {
       const p = mod.last_panic?.();
       fail(`${name}: solve failed: ${e.message}${p ? ` (panic: ${p})` : ''}`);
     }
-    const seconds = JSON.parse(out.slim).seconds;
-    console.error(`  run ${k + 1}/${args.runs}: total ${seconds.total.toFixed(3)} s`);
+    const report = JSON.parse(out.slim);
+    const seconds = report.seconds;
+    console.error(`  run ${k + 1}/${args.runs}: total ${seconds.total.toFixed(3)} s (cost ${report.total_cost.toFixed(2)}, ${report.molds.length} molds, valid ${report.valid})`);
     runs.push(seconds);
   }
   session.free?.();
@@ -122,6 +143,10 @@ for (const name of args.only) {
     stat[st] = { median: median(v), min: Math.min(...v), max: Math.max(...v) };
   }
   results.push({ name, panels: summary.layout_faces, runs: runs.length, stat });
+  if (args.paired) {
+    native[name] = {};
+    for (const st of STAGES) native[name][st] = median(pairedRuns[name].map((r) => r[st] ?? 0));
+  }
 }
 
 const row = (cells) => `| ${cells.join(' | ')} |`;

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use crate::datasets;
 use crate::io::error::Error;
 use crate::io::project::Project;
+use crate::io::report::Report;
 use crate::solve::{self, NoProgress, Options};
 
 /// The report's stages, in pipeline order (`total` last).
@@ -131,13 +132,13 @@ impl Timing {
 }
 
 /// Solves `case` `runs` times (the cost-minimising method, no progress) and collects the
-/// report's stage times; `on_run(k, seconds)` is called after run k (0-based).
-pub fn time_case(case: &Case, runs: usize, on_run: &mut dyn FnMut(usize, &BTreeMap<String, f64>)) -> Result<Timing, Error> {
+/// report's stage times; `on_run(k, report)` is called after run k (0-based).
+pub fn time_case(case: &Case, runs: usize, on_run: &mut dyn FnMut(usize, &Report)) -> Result<Timing, Error> {
     let options = Options::from_project(&case.project)?;
     let mut out = Timing { case: case.name.clone(), panels: case.panels, grid: case.grid, runs: Vec::with_capacity(runs) };
     for k in 0..runs {
         let sol = solve::solve(&case.project, &options, &mut NoProgress)?;
-        on_run(k, &sol.report.seconds);
+        on_run(k, &sol.report);
         out.runs.push(sol.report.seconds);
     }
     Ok(out)

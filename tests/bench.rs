@@ -9,9 +9,9 @@ fn bench_n100_one_run_has_all_stages() {
     assert_eq!(case.panels, 100);
     assert!(!case.big());
     let mut seen = 0;
-    let t = bench::time_case(&case, 1, &mut |k, s| {
+    let t = bench::time_case(&case, 1, &mut |k, r| {
         assert_eq!(k, 0);
-        assert!(s.contains_key("total"));
+        assert!(r.seconds.contains_key("total") && r.valid);
         seen += 1;
     })
     .expect("n100 solves");

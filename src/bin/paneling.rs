@@ -413,8 +413,9 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
         let case = Case::build(name).map_err(|e| Fail(2, e))?;
         let runs = if case.big() { a.runs_big } else { a.runs };
         eprintln!("bench {name}: {} panels, {runs} run(s)", case.panels);
-        let t = bench::time_case(&case, runs, &mut |k, s| {
-            eprintln!("  run {}/{runs}: total {:.3} s", k + 1, s.get("total").copied().unwrap_or(f64::NAN));
+        let t = bench::time_case(&case, runs, &mut |k, r| {
+            let total = r.seconds.get("total").copied().unwrap_or(f64::NAN);
+            eprintln!("  run {}/{runs}: total {total:.3} s (cost {:.2}, {} molds, valid {})", k + 1, r.total_cost, r.molds.len(), r.valid);
         })?;
         timings.push(t);
         // Rewritten after every case, so an interrupted long run keeps what it measured.
