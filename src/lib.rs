@@ -11,6 +11,7 @@ pub mod cost;
 pub mod datasets;
 pub mod geom;
 pub mod io;
+pub mod math;
 pub mod molds;
 pub mod par;
 pub mod problem;

@@ -20,6 +20,9 @@ pub struct CheckOutcome {
     pub max_deviation_mm: f64,
     pub violations: usize,
     pub total_cost: f64,
+    /// Recomputed kink (degrees) per sample of each report seam, in report order (empty for a
+    /// seam the check could not follow).
+    pub kink_deg: Vec<Vec<f64>>,
 }
 
 impl CheckOutcome {
@@ -100,7 +103,10 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         }
     }
     // Projection of a reported point: (distance to the panel's surface, unit normal there).
-    let panel_at = |i: usize, p: DVec3| -> (f64, DVec3) {
+    // Distance of p to panel i, the panel's normal there (front side), and the rounding a foot
+    // computed in mold coordinates carries sideways: 16 ε of the magnitudes involved (a nearly
+    // flat cone with its apex 10⁴ panel sizes away puts the panel at mold coordinates ~1e7).
+    let panel_at = |i: usize, p: DVec3| -> (f64, DVec3, f64) {
         let rp = &report.panels[i];
         let centre = problem.segments[rp.segment].fan.centre;
         match &shapes[rp.mold] {
@@ -110,11 +116,12 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
                 let (c, n) = s.project(q);
                 let nw = r * n;
                 let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
-                ((q - c).length(), if nw.dot(front) < 0.0 { -nw } else { nw })
+                let slack = 16.0 * f64::EPSILON * (q.length() + t.length() + p.length());
+                ((q - c).length(), if nw.dot(front) < 0.0 { -nw } else { nw }, slack)
             }
             _ => {
                 let h = problem.surface.closest(p);
-                (h.distance, normal_on_side(&problem.surface, h.point, centre))
+                (h.distance, normal_on_side(&problem.surface, h.point, centre), 0.0)
             }
         }
     };
@@ -123,10 +130,9 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
     if report.seams.len() != nseams {
         bad(format!("report has {} seams, the layout has {nseams}", report.seams.len()));
     }
-    let div_tol = problem.thresholds.divergence_mm;
-    let dev_tol = problem.thresholds.deviation_mm;
     let tiny = 1e-6;
     for (si, s) in report.seams.iter().enumerate() {
+        out.kink_deg.push(Vec::new());
         let Some(e) = problem.layout.edge(s.vertices[0], s.vertices[1]) else {
             bad(format!("seam {si}: ({}, {}) is not a layout edge", s.vertices[0], s.vertices[1]));
             continue;
@@ -148,25 +154,43 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         if s.sharp != edge.sharp.is_some() {
             bad(format!("seam {si}: sharp = {} but the inputs say {}", s.sharp, edge.sharp.is_some()));
         }
+        // The limits come from the inputs; a report that lists them must list the same.
+        let reversed = s.vertices[0] != edge.vertices[0];
+        let at = |k: usize| if reversed { n - 1 - k } else { k };
+        let own: [(&str, bool, &Option<Vec<f64>>, &dyn Fn(usize) -> f64); 3] = [
+            ("kink_limit_deg", problem.kink_limits.is_some(), &s.kink_limit_deg, &|k| problem.kink_limit(e, at(k))),
+            ("divergence_limit_mm", problem.divergence_limits.is_some(), &s.divergence_limit_mm, &|k| problem.divergence_limit_mm(e, at(k))),
+            ("deviation_limit_mm", problem.deviation_limits.is_some(), &s.deviation_limit_mm, &|k| problem.deviation_limit_mm(e, at(k))),
+        ];
+        for (name, adaptive, listed, limit) in own {
+            match listed {
+                None if adaptive => bad(format!("seam {si}: {name} is missing (the inputs make it vary per sample)")),
+                Some(l) if l.len() != n || (0..n).any(|k| !close(l[k], limit(k))) => {
+                    bad(format!("seam {si}: {name} differs from the limits the inputs give"));
+                }
+                _ => {}
+            }
+        }
         for k in 0..n {
             let c = v(s.curve_points[k]);
             let (pi, pj) = (v(s.points_i[k]), v(s.points_j[k]));
-            let (di, ni) = panel_at(s.panels[0], pi);
-            let (dj, nj) = panel_at(s.panels[1], pj);
-            for (d, p, nn, pid, name) in [(di, pi, ni, s.panels[0], "points_i"), (dj, pj, nj, s.panels[1], "points_j")] {
+            let (di, ni, si_) = panel_at(s.panels[0], pi);
+            let (dj, nj, sj_) = panel_at(s.panels[1], pj);
+            for (d, p, nn, slack, pid, name) in [(di, pi, ni, si_, s.panels[0], "points_i"), (dj, pj, nj, sj_, s.panels[1], "points_j")] {
                 if d > on_tol {
                     bad(format!("seam {si} sample {k}: {name} is {:.3e} m off panel {pid}", d / unit_m));
                 }
                 let analytic = report.panels[pid].kind != "custom";
                 let cp = c - p;
-                if analytic && cp.length() > 1e-9 * unit_m && cp.cross(nn).length() > 1e-6 * cp.length() {
+                if analytic && cp.length() > 1e-9 * unit_m && cp.cross(nn).length() > 1e-6 * cp.length() + slack {
                     bad(format!("seam {si} sample {k}: {name} is not the closest point of panel {pid} to the curve point"));
                 }
             }
             let div = (pi - pj).length() / mm;
             let kink = angle_deg(ni, nj);
+            out.kink_deg[si].push(kink);
             let dev = [c, pi, pj].iter().map(|&x| problem.surface.distance(x) / mm).fold(0.0, f64::max);
-            let limit = s.kink_limit_deg.as_ref().and_then(|l| l.get(k).copied()).unwrap_or(problem.thresholds.kink_deg);
+            let (limit, div_tol, dev_tol) = (problem.kink_limit(e, at(k)), problem.divergence_limit_mm(e, at(k)), problem.deviation_limit_mm(e, at(k)));
             out.max_divergence_mm = out.max_divergence_mm.max(div);
             out.max_deviation_mm = out.max_deviation_mm.max(dev);
             if !s.sharp {
@@ -182,12 +206,16 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         bad(format!("report has {} interior point lists, expected {nseg}", report.interior_points.len()));
     }
     for (i, pts) in report.interior_points.iter().enumerate().take(nseg) {
+        let dev_tol = problem.segment_deviation_limit_mm(report.panels[i].segment);
+        if report.panels[i].deviation_limit_mm.is_some_and(|l| !close(l, dev_tol)) {
+            bad(format!("panel {i}: deviation_limit_mm differs from the margin the inputs give ({dev_tol} mm)"));
+        }
         if pts.len() < 9 {
             bad(format!("panel {i}: only {} interior points (at least 9)", pts.len()));
         }
         for &p in pts {
             let p = v(p);
-            let (d, _) = panel_at(i, p);
+            let (d, _, _) = panel_at(i, p);
             if d > on_tol {
                 bad(format!("panel {i}: interior point {p:?} is {:.3e} m off the panel", d / unit_m));
             }

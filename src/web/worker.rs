@@ -8,7 +8,7 @@ use js_sys::{Function, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::geometry;
+use super::{compare, geometry};
 use crate::cost::CostSpec;
 use crate::io::project::Project;
 
@@ -29,6 +29,11 @@ pub struct SolveOptions {
     pub seam_samples: Option<usize>,
     pub sharp_auto_deg: Option<f64>,
     pub seed: Option<u64>,
+    /// Warm-start from this session's previous solve when only the kink threshold changed
+    /// (the page's slider; sweeps and exports solve cold, so that a sweep point re-solves to
+    /// the same paneling).
+    #[serde(default)]
+    pub warm: bool,
 }
 
 /// A summary of the loaded input, for the page.
@@ -63,6 +68,8 @@ pub struct Session {
     files: (String, String),
     pending: Vec<(String, Vec<u8>)>,
     solved: Option<(Project, Solution)>,
+    /// The last solve's state for a warm re-solve.
+    warm: Option<api::Warm>,
 }
 
 fn err(msg: impl std::fmt::Display) -> JsError {
@@ -89,7 +96,7 @@ impl Session {
     #[wasm_bindgen(constructor)]
     pub fn new() -> Session {
         Session { project: None, name: String::new(), source: String::new(), message: String::new(),
-            files: (String::new(), String::new()), pending: Vec::new(), solved: None }
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None }
     }
 
     /// Loads a built-in example; returns the input summary as JSON.
@@ -131,9 +138,12 @@ impl Session {
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        let warm = o.warm;
         apply(&mut p, o)?;
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
-        let (problem, sol) = solve_project(&p, &mut pr)?;
+        let mut cold = None;
+        let state = if warm { &mut self.warm } else { &mut cold };
+        let (problem, sol) = solve_project(&p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
         let g = geometry::build(&p, &problem, &sol);
         let out = Object::new();
@@ -149,6 +159,50 @@ impl Session {
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
         self.solved = Some((p, sol));
         Ok(out)
+    }
+
+    /// The side-by-side comparison of issue 9 on the loaded input (with `options`): the
+    /// solver's paneling (the last solve when it was of the same input and options) and the
+    /// planar-quad, conical planar-quad and strips rationalisations ([`compare`]). `methods`
+    /// is a JSON list of names (`solver`, `pq`, `pq-conical`, `strips`; empty: all).
+    /// `progress(stage, fraction)` is called per method. Returns the rows as JSON.
+    pub fn compare(&mut self, options: &str, methods: &str, progress: &Function) -> Result<String, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("compare options: {e}")))?;
+        apply(&mut p, o)?;
+        let mut list: Vec<String> = serde_json::from_str(methods).map_err(|e| err(format!("compare methods: {e}")))?;
+        if list.is_empty() {
+            list = std::iter::once("solver").chain(compare::METHODS).map(String::from).collect();
+        }
+        let mut rows = Vec::with_capacity(list.len());
+        let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
+        for (i, m) in list.iter().enumerate() {
+            let at = i as f64 / list.len() as f64;
+            api::Progress::report(&mut pr, &format!("compare: {}", compare::label(m)), at);
+            if m == "solver" {
+                if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
+                    let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
+                    self.solved = Some((p.clone(), sol));
+                }
+                let (_, sol) = self.solved.as_ref().expect("solved above");
+                rows.push(compare::row(m, &sol.report, None));
+                continue;
+            }
+            rows.push(match compare::rationalise(&p, m) {
+                Ok((sol, pq)) => compare::row(m, &sol.report, Some(&pq)),
+                Err(e) => compare::failed(m, e),
+            });
+        }
+        api::Progress::report(&mut pr, "compare", 1.0);
+        serde_json::to_string(&rows).map_err(err)
+    }
+
+    /// Aborts the instance on purpose inside a `&mut self` method, as running out of memory in
+    /// a solve does (`handle_alloc_error` → abort → a wasm `unreachable` trap, no panic hook):
+    /// the trap leaves this object borrowed, so the page must replace the worker. For tests.
+    pub fn debug_abort(&mut self) {
+        self.pending.clear();
+        std::process::abort();
     }
 
     /// The loaded surface alone (shown before the first solve): `{centre, radius,
@@ -170,7 +224,7 @@ impl Session {
         // The page may show a solution another worker found (a sweep point): solve it here too
         // (the solver is deterministic for a project and seed).
         if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-            let (_, sol) = solve_project(&p, &mut Quiet)?;
+            let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
             self.solved = Some((p, sol));
         }
         let (_, sol) = self.solved.as_ref().expect("solved above");
@@ -213,14 +267,15 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     Ok(())
 }
 
-/// Builds the problem once and solves it, keeping the problem for the render geometry.
-fn solve_project(p: &Project, progress: &mut dyn api::Progress) -> Result<(Problem, Solution), JsError> {
+/// Builds the problem once and solves it (warm-started from `warm` where it fits), keeping
+/// the problem for the render geometry.
+fn solve_project(p: &Project, progress: &mut dyn api::Progress, warm: &mut Option<api::Warm>) -> Result<(Problem, Solution), JsError> {
     let clock = Stopwatch::start();
     let opts = api::Options::from_project(p).map_err(err)?;
     progress.report("load", 0.0);
     let problem = Problem::from_project(p).map_err(err)?;
     let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
-    let sol = api::solve_problem(&problem, &opts, progress, clock, seconds).map_err(err)?;
+    let sol = api::solve_problem_warm(&problem, &opts, progress, clock, seconds, warm).map_err(err)?;
     Ok((problem, sol))
 }
 
@@ -232,6 +287,7 @@ impl Session {
         self.message = message;
         self.files = (files.0.into(), files.1.into());
         self.solved = None;
+        self.warm = None;
     }
 
     fn summary(&self) -> String {
