@@ -16,7 +16,7 @@ import { resolve, join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import os from 'node:os';
 
-const STAGES = ['load', 'fit', 'register', 'discrete', 'refit', 'continuous', 'guarantee', 'verify', 'total'];
+const STAGES = ['load', 'fit', 'register', 'judge', 'discrete', 'refit', 'continuous', 'guarantee', 'verify', 'total'];
 const DATASETS = ['facade', 'tower', 'library'];
 
 function fail(msg) {

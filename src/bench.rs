@@ -1,5 +1,6 @@
 //! The benchmark harness behind `paneling bench`: times every solver stage (the report's
-//! `seconds`: load, fit, register, discrete, refit, continuous, guarantee, verify, total) on
+//! `seconds`: load, fit, register, judge, discrete, refit, continuous, guarantee, verify,
+//! total; any other stage the solver reports is shown after them) on
 //! the built-in datasets and on generated grid layouts ([`crate::datasets::grid`]), several runs
 //! each; medians, a markdown table, CSV rows, and the growth exponent of the total time in the
 //! panel count. No clock of its own: the times are the solver's own stage times.
@@ -13,7 +14,7 @@ use crate::io::report::Report;
 use crate::solve::{self, NoProgress, Options};
 
 /// The report's stages, in pipeline order (`total` last).
-pub const STAGES: [&str; 9] = ["load", "fit", "register", "discrete", "refit", "continuous", "guarantee", "verify", "total"];
+pub const STAGES: [&str; 10] = ["load", "fit", "register", "judge", "discrete", "refit", "continuous", "guarantee", "verify", "total"];
 /// Panel counts of the generated layouts (cases `n100`, `n400`, ...).
 pub const GRID_SIZES: [usize; 5] = [100, 400, 1200, 5000, 10000];
 /// Generated layouts of at least this many panels are "big": they run `runs_big` times.
