@@ -5,6 +5,7 @@
 //! on the web `web` hands the result to the renderer.
 
 pub mod analytic;
+pub mod bench;
 pub mod clock;
 pub mod cost;
 pub mod datasets;
@@ -12,6 +13,7 @@ pub mod geom;
 pub mod io;
 pub mod math;
 pub mod molds;
+pub mod par;
 pub mod problem;
 pub mod quality;
 pub mod rational;

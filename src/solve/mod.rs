@@ -171,7 +171,8 @@ pub fn solve_problem_warm(
     if warm_started {
         out.report.messages.push("warm-started from the previous solve of this input (its fits and registrations re-judged at the new kink limits): a cold solve can differ".into());
     }
-    seconds_add(&mut seconds, "verify", t.seconds());
+    // finish built the report from `seconds`: the verify time goes into the report itself.
+    out.report.seconds.insert("verify".to_string(), t.seconds());
     progress.report("done", 1.0);
     Ok(out)
 }
