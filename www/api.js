@@ -101,7 +101,10 @@ export class SolverWorker {
     return (await this.afterLoad({ type: 'export', format, options })).data;
   }
 
-  terminate() {
+  /// Stops the worker for good; what is in flight rejects with `reason`.
+  terminate(reason = new Error('cancelled')) {
     this.worker.terminate();
+    for (const p of this.pending.values()) p.reject(reason);
+    this.pending.clear();
   }
 }

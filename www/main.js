@@ -218,10 +218,9 @@ async function solve(options = {}) {
     autosave();
     return summaryOf(app.report);
   } catch (e) {
-    if (app.solving === token) {
-      app.solving = null;
-      if (!isCancel(e)) fail(e);
-    }
+    if (app.solving === token) app.solving = null;
+    // A cancelled or superseded solve rejects quietly; any other error is shown.
+    if (!isCancel(e)) fail(e);
     throw e;
   }
 }

@@ -158,6 +158,15 @@ for (const backend of BACKENDS) {
       assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 4);
       assert.match(await page.$eval('#status-text', (e) => e.textContent), /sweep point/);
       await page.screenshot({ path: `${ARTIFACTS}/${backend}-sweep.png` });
+      // A cancelled sweep settles (rejects) and leaves the shown result alone.
+      const shown = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
+      const c = await page.evaluate(async () => {
+        const p = window.paneling.sweep({ from: 0.5, to: 4, steps: 8 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
+        window.paneling.cancel();
+        return p;
+      });
+      assert.match(c, /^rejected: cancelled/);
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), shown);
       await context.close();
     });
 

@@ -8,7 +8,7 @@ import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-export const DIST = path.join(root, 'dist');
+export const DIST = process.env.PANELING_DIST ?? path.join(root, 'dist');
 export const ARTIFACTS = path.join(root, 'test-artifacts');
 fs.mkdirSync(ARTIFACTS, { recursive: true });
 
