@@ -19,7 +19,7 @@ pub fn normal_on_side(surface: &Surface, p: DVec3, toward: DVec3) -> DVec3 {
         return surface.closest(p).normal;
     }
     let h = surface.closest(p + d * (SIDE_NUDGE * (len.min(1.0) / len)));
-    let t = if std::env::var("NOSIDE").is_ok() { h.triangle } else { side_of_edge(surface, &h, d) };
+    let t = side_of_edge(surface, &h, d);
     let bary = surface.barycentric(t, p);
     surface.smooth_normal(t, bary)
 }
