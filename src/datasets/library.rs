@@ -14,9 +14,9 @@
 //! vertex gives a hexagon through the centroids of its six triangles; each boundary vertex
 //! gives a face closed along the ground through the vertex itself and the midpoints of its two
 //! ground edges (pentagons and hexagons), 1261 panels in all. F subdivides every lattice triangle
-//! 3 × 3 in the disk, which makes the centroids F vertices, and splits the ground edges at their
-//! midpoints; all points are mapped by the same smooth function, so layout vertices are F
-//! vertices and lie exactly on F (about 21 700 triangles, 18 per hexagon).
+//! 6 × 6 in the disk, which makes the centroids and the ground edges' midpoints F vertices;
+//! all points are mapped by the same smooth function, so layout vertices are F
+//! vertices and lie exactly on F (about 86 000 triangles, 72 per hexagon).
 //!
 //! Two access paths run on the ground 18–24 m off the footprint: path 1 along the southern long
 //! side, path 2 around the eastern end and along the northern side. Metal costs, kink 1°,
@@ -85,13 +85,20 @@ fn lattice() -> (Vec<DVec2>, Vec<[u32; 3]>) {
     (pts, tris)
 }
 
+/// Subdivisions of each lattice triangle's sides in F: a multiple of 3 (centroids are lattice
+/// points) and of 2 (ground-edge midpoints are). At 6 F's facets lie within about 2 mm of the
+/// smooth surface their corner normals describe (at 3 up to 7 mm, more than the 6 mm divergence
+/// threshold: custom panels, F's facets, then could not meet analytic neighbours).
+const S: usize = 6;
+
 /// Key of an F vertex: a lattice vertex, a point of a lattice edge (min, max, numerator of
-/// the position from min in thirds, or 0 for the midpoint of a ground edge), or a centroid.
+/// the position from min in S-ths), a centroid, or another point inside a lattice triangle.
 #[derive(Hash, PartialEq, Eq, Clone, Copy)]
 enum Key {
     Vertex(u32),
     Edge(u32, u32, u8),
     Centroid(usize),
+    Inner(usize, u8, u8),
 }
 
 struct Builder {
@@ -125,44 +132,48 @@ pub fn generate() -> Dataset {
     }
     let is_boundary = |a: u32, b: u32| !directed.contains_key(&(b, a));
 
-    // F: each lattice triangle 3 × 3, ground edges split at their midpoints.
+    // F: each lattice triangle S × S; centroids and ground-edge midpoints are lattice points.
     let mut b = Builder {
         domain: Vec::new(),
         verts: Vec::new(),
         keys: HashMap::new(),
     };
-    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(9 * tris.len() + n_boundary);
+    let mut faces: Vec<Vec<u32>> = Vec::with_capacity(S * S * tris.len());
     let mut centroid = vec![0u32; tris.len()];
     let mut ground_mid: HashMap<(u32, u32), u32> = HashMap::new();
     for (t, &[ia, ib, ic]) in tris.iter().enumerate() {
         let (a, bb, c) = (pts[ia as usize], pts[ib as usize], pts[ic as usize]);
-        // Lattice point (i, j) of the triangle = a + i/3 (b − a) + j/3 (c − a).
-        let mut local = [[u32::MAX; 4]; 4];
+        // Lattice point (i, j) of the triangle = a + i/S (b − a) + j/S (c − a).
+        let mut local = [[u32::MAX; S + 1]; S + 1];
         #[allow(clippy::needless_range_loop)] // (i, j) are lattice coordinates, not just indices
-        for i in 0..=3usize {
-            for j in 0..=3 - i {
-                let key = match (i, j) {
-                    (0, 0) => Key::Vertex(ia),
-                    (3, 0) => Key::Vertex(ib),
-                    (0, 3) => Key::Vertex(ic),
-                    (1, 1) => Key::Centroid(t),
-                    _ => {
-                        // On edge (p → q) at thirds position `num` from p.
-                        let (p, q, num) = if j == 0 {
-                            (ia, ib, i)
-                        } else if i == 0 {
-                            (ia, ic, j)
-                        } else {
-                            (ib, ic, j)
-                        };
-                        if p < q {
-                            Key::Edge(p, q, num as u8)
-                        } else {
-                            Key::Edge(q, p, 3 - num as u8)
-                        }
+        for i in 0..=S {
+            for j in 0..=S - i {
+                let key = if (i, j) == (0, 0) {
+                    Key::Vertex(ia)
+                } else if (i, j) == (S, 0) {
+                    Key::Vertex(ib)
+                } else if (i, j) == (0, S) {
+                    Key::Vertex(ic)
+                } else if (i, j) == (S / 3, S / 3) {
+                    Key::Centroid(t)
+                } else if i > 0 && j > 0 && i + j < S {
+                    Key::Inner(t, i as u8, j as u8)
+                } else {
+                    // On edge (p → q) at position `num`/S from p.
+                    let (p, q, num) = if j == 0 {
+                        (ia, ib, i)
+                    } else if i == 0 {
+                        (ia, ic, j)
+                    } else {
+                        (ib, ic, j)
+                    };
+                    if p < q {
+                        Key::Edge(p, q, num as u8)
+                    } else {
+                        Key::Edge(q, p, (S - num) as u8)
                     }
                 };
-                let mut q = a + (bb - a) * (i as f64 / 3.0) + (c - a) * (j as f64 / 3.0);
+                let mut q = a + (bb - a) * (i as f64 / S as f64) + (c - a) * (j as f64 / S as f64);
                 if let Key::Edge(p0, q0, _) = key {
                     if on_ground(p0) && on_ground(q0) {
                         q = q.normalize(); // ground edges follow the unit circle
@@ -171,44 +182,18 @@ pub fn generate() -> Dataset {
                 local[i][j] = b.get(key, q);
             }
         }
-        centroid[t] = local[1][1];
-        let mut sub = Vec::with_capacity(9);
-        for i in 0..3 {
-            for j in 0..3 - i {
-                sub.push([local[i][j], local[i + 1][j], local[i][j + 1]]);
-                if i + j < 2 {
-                    sub.push([local[i + 1][j], local[i + 1][j + 1], local[i][j + 1]]);
+        centroid[t] = local[S / 3][S / 3];
+        for i in 0..S {
+            for j in 0..S - i {
+                faces.push(vec![local[i][j], local[i + 1][j], local[i][j + 1]]);
+                if i + j + 1 < S {
+                    faces.push(vec![local[i + 1][j], local[i + 1][j + 1], local[i][j + 1]]);
                 }
             }
         }
-        // Ground edges: the middle third of each is split at the edge's midpoint.
-        let mut middles = Vec::new();
-        for (p, q, m0, m1) in [
-            (ia, ib, local[1][0], local[2][0]),
-            (ib, ic, local[2][1], local[1][2]),
-            (ic, ia, local[0][2], local[0][1]),
-        ] {
+        for (p, q, mid) in [(ia, ib, local[S / 2][0]), (ib, ic, local[S / 2][S / 2]), (ic, ia, local[0][S / 2])] {
             if is_boundary(p, q) {
-                let mid_q = ((pts[p as usize] + pts[q as usize]) * 0.5).normalize();
-                let m = b.get(Key::Edge(p.min(q), p.max(q), 0), mid_q);
-                ground_mid.insert((p, q), m);
-                middles.push((m0, m1, m));
-            }
-        }
-        for s in sub {
-            let split = (0..3).find_map(|e| {
-                let (p, q, r) = (s[e], s[(e + 1) % 3], s[(e + 2) % 3]);
-                middles
-                    .iter()
-                    .find(|mm| mm.0 == p && mm.1 == q)
-                    .map(|mm| (p, q, r, mm.2))
-            });
-            match split {
-                Some((p, q, r, m)) => {
-                    faces.push(vec![p, m, r]);
-                    faces.push(vec![m, q, r]);
-                }
-                None => faces.push(s.to_vec()),
+                ground_mid.insert((p, q), mid);
             }
         }
     }

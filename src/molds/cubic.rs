@@ -9,7 +9,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::foot::newton_foot;
+use super::foot::{near_foot, newton_foot};
 use super::frame::{LocalFrame, Sym};
 use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
 
@@ -137,6 +137,10 @@ impl Kind for Cubic {
             Some((x, y, e)) => (DVec3::new(x, y, e[0]), DVec3::new(-e[1], -e[2], 1.0).normalize()),
             None => self.project_robust(q),
         }
+    }
+    #[inline(always)]
+    fn project_near(&self, q: DVec3) -> (DVec3, DVec3) {
+        near_foot(q, |x, y| self.eval(x, y)).unwrap_or_else(|| self.project(q))
     }
     #[inline]
     fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad {

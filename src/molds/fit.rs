@@ -23,7 +23,7 @@ pub(crate) const NFIT: usize = 12;
 #[inline(always)]
 pub(crate) fn residual<K: Kind>(k: &K, rt: &DMat3, t: DVec3, q: DVec3, pc: DVec3) -> (f64, DVec3, DVec3, DVec3) {
     let qm = *rt * (q - t);
-    let (p, n) = k.project(qm);
+    let (p, n) = k.project_near(qm);
     let r = n.dot(qm - p);
     (r, n, (qm - pc).cross(n), p)
 }

@@ -48,3 +48,25 @@ pub(crate) fn newton_foot(q: DVec3, eval: impl Fn(f64, f64) -> [f64; 6]) -> Opti
     }
     None
 }
+
+/// Largest `|r| · κ · (1 + |∇h|²)` (distance times curvature, steepness-weighted) at which the
+/// vertical foot's tangent plane stands in for the closest point in [`near_foot`]: the signed
+/// distance it gives is then within about 1% of the true one (exactly 0 on the surface).
+const NEAR: f64 = 1e-2;
+
+/// The LM residuals' stand-in for the closest point of a sample near the height field: the
+/// vertical foot `(q_x, q_y, h)` with its normal `n`, whose tangent plane gives the signed
+/// distance `n·(q − p) = (q_z − h)/|(−h_x, −h_y, 1)|`. That is the true distance to first order
+/// (its error is O(κ r²)), zero exactly on the surface and with the same gradient there, so a
+/// fit converges to the same placement on exact data, and on 1 mm noise moves it by far less
+/// than the noise — at one evaluation instead of Newton's three or four. None (the caller
+/// projects exactly) for points farther out than [`NEAR`] allows.
+#[inline(always)]
+pub(crate) fn near_foot(q: DVec3, eval: impl Fn(f64, f64) -> [f64; 6]) -> Option<(DVec3, DVec3)> {
+    let e = eval(q.x, q.y);
+    let slope2 = e[1] * e[1] + e[2] * e[2];
+    let len = (1.0 + slope2).sqrt();
+    let r = (q.z - e[0]) / len;
+    let kappa = e[3].abs() + e[4].abs() + e[5].abs();
+    (r.abs() * kappa * (1.0 + slope2) <= NEAR).then(|| (DVec3::new(q.x, q.y, e[0]), DVec3::new(-e[1], -e[2], 1.0) / len))
+}

@@ -268,6 +268,13 @@ pub(crate) trait Kind: Copy + std::fmt::Debug {
     }
     /// See [`Shape::project`].
     fn project(&self, q: DVec3) -> (DVec3, DVec3);
+    /// The foot point and normal the fitting LM's residuals use (`n·(q − p)` is the signed
+    /// distance): [`Kind::project`] by default; height fields answer points near the surface
+    /// from the vertical foot's tangent plane ([`foot::near_foot`]), exact to first order.
+    #[inline(always)]
+    fn project_near(&self, q: DVec3) -> (DVec3, DVec3) {
+        self.project(q)
+    }
     /// See [`Shape::dist_param_grad`].
     fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad;
     /// Initial guesses (shape + motion) for a local fit, from the segment's local frame.

@@ -11,7 +11,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::foot::newton_foot;
+use super::foot::{near_foot, newton_foot};
 use super::frame::LocalFrame;
 use super::{side, Kind, MoldType, Motion, ParamGrad, MAX_PARAMS};
 
@@ -52,6 +52,11 @@ impl Kind for Paraboloid {
             }
         }
         self.project_robust(q)
+    }
+    #[inline(always)]
+    fn project_near(&self, q: DVec3) -> (DVec3, DVec3) {
+        let (a, b) = (self.a, self.b);
+        near_foot(q, |x, y| [0.5 * (a * x * x + b * y * y), a * x, b * y, a, 0.0, b]).unwrap_or_else(|| self.project(q))
     }
     #[inline]
     fn grad(&self, p: DVec3, n: DVec3) -> ParamGrad {

@@ -65,6 +65,53 @@ pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
     m::atan2(a.cross(b).length(), a.dot(b)).to_degrees()
 }
 
+/// Rounding allowance of every threshold comparison (mm or degrees).
+const TINY: f64 = 1e-9;
+
+/// Whether seam sample `k` of seam `e` (between panels `fi` and `fj`) fails a criterion:
+/// divergence, kink (not on sharp seams), or the deviation of the curve point or either
+/// panel point — the test [`evaluate`] counts as a violation.
+fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> bool {
+    let mm = problem.mm();
+    let c = sol.curve_point(problem, e, k);
+    let (pi, ni) = sol.project(problem, fi, c);
+    let (pj, nj) = sol.project(problem, fj, c);
+    if (pi - pj).length() / mm > problem.divergence_limit_mm(e, k) + TINY {
+        return true;
+    }
+    if problem.layout.edges[e].sharp.is_none() && angle_deg(ni, nj) > problem.kink_limit(e, k) + TINY {
+        return true;
+    }
+    let dev_tol = problem.deviation_limit_mm(e, k);
+    [c, pi, pj].iter().any(|&x| problem.surface.distance(x) / mm > dev_tol + TINY)
+}
+
+/// Whether panel `i` takes part in a violation ([`Evaluation::bad_panels`]) with its
+/// neighbours as they stand: its seam samples, interior points and boundary samples. The
+/// guarantee's per-panel test, a fraction of a full [`evaluate`].
+pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
+    let mm = problem.mm();
+    let f = sol.panels[i].segment;
+    for &e in &problem.layout.face_edges[f] {
+        let e = e as usize;
+        let edge = &problem.layout.edges[e];
+        for k in 0..problem.edges[e].curve_points.len() {
+            let bad = if edge.is_seam() {
+                seam_sample_violates(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize)
+            } else {
+                let (p, _) = sol.project(problem, i, sol.curve_point(problem, e, k));
+                problem.surface.distance(p) / mm > problem.deviation_limit_mm(e, k) + TINY
+            };
+            if bad {
+                return true;
+            }
+        }
+    }
+    let seg = &problem.segments[f];
+    let dev_tol = problem.segment_deviation_limit_mm(f);
+    seg.points[..seg.interior].iter().any(|&q| problem.surface.distance(sol.project(problem, i, q).0) / mm > dev_tol + TINY)
+}
+
 /// Evaluates a solution: every seam sample, every panel's interior points.
 pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mm = problem.mm();
@@ -73,7 +120,6 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mut ev = Evaluation::default();
     let mut violations = 0usize;
     let mut bad_panels = vec![false; np];
-    let tiny = 1e-9;
     for (e, edge) in problem.layout.seams() {
         let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
         let n = problem.edges[e].curve_points.len();
@@ -104,8 +150,8 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             let dev_c = problem.surface.distance(c) / mm;
             let dev_i = problem.surface.distance(pi) / mm;
             let dev_j = problem.surface.distance(pj) / mm;
-            let bad_kink = edge.sharp.is_none() && kink > limit + tiny;
-            if div > div_tol + tiny || bad_kink || dev_c.max(dev_i).max(dev_j) > dev_tol + tiny {
+            let bad_kink = edge.sharp.is_none() && kink > limit + TINY;
+            if div > div_tol + TINY || bad_kink || dev_c.max(dev_i).max(dev_j) > dev_tol + TINY {
                 violations += 1;
                 bad_panels[fi] = true;
                 bad_panels[fj] = true;
@@ -149,7 +195,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         for &q in &seg.points[..seg.interior] {
             let (p, _) = sol.project(problem, i, q);
             let dev = problem.surface.distance(p) / mm;
-            if dev > dev_tol + tiny {
+            if dev > dev_tol + TINY {
                 violations += 1;
                 bad_panels[i] = true;
             }
@@ -164,7 +210,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 let (p, _) = sol.project(problem, i, sol.curve_point(problem, e as usize, k));
                 let dev = problem.surface.distance(p) / mm;
                 let dev_tol = problem.deviation_limit_mm(e as usize, k);
-                if dev > dev_tol + tiny {
+                if dev > dev_tol + TINY {
                     violations += 1;
                     bad_panels[i] = true;
                 }

@@ -77,8 +77,11 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
                 }
                 let r = reference(e, k);
                 let limit = problem.kink_limit(e, k).to_radians();
+                // The custom panel's normal exactly as the evaluation takes it: at F's closest
+                // point to the curve point (see `Paneling::project`).
+                let foot = problem.surface.closest(c).point;
                 let custom_angle = edge.faces.iter().map(|&f| {
-                    let n = normal_on_side(&problem.surface, c, problem.segments[f as usize].fan.centre);
+                    let n = normal_on_side(&problem.surface, foot, problem.segments[f as usize].fan.centre);
                     m::atan2(n.cross(r).length(), n.dot(r))
                 }).fold(0.0, f64::max);
                 (r, room(tol.share * limit, custom_angle, limit), div)

@@ -92,6 +92,10 @@ pub fn solve_warm(project: &Project, options: &Options, progress: &mut dyn Progr
     solve_problem_warm(&problem, options, progress, clock, seconds, warm)
 }
 
+/// Share of the cost that the strict round's repairs must exceed for the other trial policy to
+/// be tried (a cascade: on the datasets a few isolated repairs add well under 1%).
+const REPAIR_RERUN: f64 = 0.1;
+
 /// Solves a built problem (callers that keep the problem between runs use this).
 pub fn solve_problem(
     problem: &Problem,
@@ -143,22 +147,20 @@ pub fn solve_problem_warm(
                 Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
                 _ => {
                     lap("fit", &mut seconds);
-                    let (mut best, mut violated) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
+                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
                     // The strict round is valid by construction only where the custom fallback
-                    // (F itself) meets its neighbours: where it did not, the guarantee can
-                    // cascade. The other trial-placement policy gives another depot; the
-                    // cheaper valid result wins (a cold solve only).
-                    if violated && !warm_started {
+                    // (F itself) meets its neighbours: where it did not, the guarantee's
+                    // upgrades can cascade. When they added more than `REPAIR_RERUN` of the
+                    // cost, the other trial-placement policy gives another depot; the cheaper
+                    // valid result wins (a cold solve only).
+                    if repair > REPAIR_RERUN * best.cost(problem) && !warm_started {
                         let other = depot::DepotSettings { strict_trials: !settings.strict_trials, ..settings };
                         let mut reg2 = Vec::new();
                         let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2)?;
                         if alt.cost(problem) < best.cost(problem) - 1e-9 {
                             (best, registered) = (alt, reg2);
                         }
-                        violated = false;
                     }
-                    let _ = violated;
-                    lap("search", &mut BTreeMap::new());
                     *warm = Some(Warm::new(problem, prep, registered));
                     best
                 }
@@ -179,7 +181,8 @@ pub fn solve_problem_warm(
 
 /// The schedule of discrete rounds on prepared fits: the strict depot, then (small layouts)
 /// depots at relaxed shares pulled back by the continuous step; each made valid by the
-/// guarantee, the cheapest wins. Also says whether the strict round needed repairs.
+/// guarantee, the cheapest wins. Also returns what the strict round's repairs (the guarantee's
+/// upgrades) added to its cost.
 fn schedule(
     problem: &Problem,
     prep: &depot::Prepared,
@@ -187,7 +190,7 @@ fn schedule(
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<candidates::Candidate>,
-) -> Result<(Paneling, bool), Error> {
+) -> Result<(Paneling, f64), Error> {
     let cont = continuous::ContinuousSettings::default();
     let relaxed: Vec<depot::Prepared> = settings
         .schedule
@@ -207,11 +210,11 @@ fn schedule(
     };
     let panelings = depot::search(problem, &preps, wide, settings, progress, seconds, registered)?;
     let mut best: Option<(f64, Paneling)> = None;
-    let mut strict_violated = false;
+    let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {
         let t = Stopwatch::start();
         let before = evaluate(problem, &p).violations;
-        strict_violated |= round == 0 && before > 0;
+        let planned = p.cost(problem);
         if before > 0 {
             let mut q = p.clone();
             progress.report("continuous", 0.75);
@@ -226,11 +229,14 @@ fn schedule(
         upgrade::guarantee(problem, Some(prep), &mut p);
         seconds_add(seconds, "guarantee", t.seconds());
         let c = p.cost(problem);
+        if round == 0 {
+            strict_repair = c - planned;
+        }
         if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
             best = Some((c, p));
         }
     }
-    Ok((best.expect("the schedule has at least one round").1, strict_violated))
+    Ok((best.expect("the schedule has at least one round").1, strict_repair))
 }
 
 fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {

@@ -1,76 +1,105 @@
 //! The guarantee: after the last optimisation step every panel that still takes part in a
-//! violation moves up the type ladder — to its own mold of a costlier type whose local fit is
-//! acceptable, and finally to custom — until the paneling is valid.
+//! violation is re-chosen against its actual neighbours — the cheapest of its own acceptable
+//! local fits (any type) with which none of its seams, interior or boundary samples violates,
+//! else custom — until the paneling is valid.
+//!
+//! Judging the replacement against the neighbours as they stand (not against F with a share of
+//! each threshold, as the cover does) is what stops cascades: where a custom panel (F's facets)
+//! cannot meet an analytic neighbour planned against the smooth reference, that neighbour
+//! takes the fit that does meet it instead of turning custom and passing the problem on.
+//! Only the changed panels and their neighbours are re-checked between rounds.
 
-use crate::molds::MoldType;
+use crate::molds::{MoldType, Motion};
 use crate::problem::Problem;
-use crate::quality::metrics::evaluate;
+use crate::quality::metrics::panel_violates;
 use crate::solution::{Mold, Panel, Paneling};
 
 use super::depot::Prepared;
 
-/// Upgrades violating panels until the evaluation is valid (or only custom panels remain in
+/// Rounds of re-choosing before the last resort (everything still in violation custom).
+const ROUNDS: usize = 8 + MoldType::ALL.len();
+
+/// Re-chooses violating panels until the paneling is valid (or only custom panels remain in
 /// violation, which happens only where F itself kinks across an unmarked seam).
 pub fn guarantee(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling) {
-    for _ in 0..(8 + MoldType::ALL.len()) {
-        let ev = evaluate(problem, p);
-        if ev.valid() {
-            return;
+    let n = p.panels.len();
+    let mut bad: Vec<bool> = (0..n).map(|i| panel_violates(problem, p, i)).collect();
+    for _ in 0..ROUNDS {
+        let mut changed = Vec::new();
+        for i in 0..n {
+            // A neighbour's change earlier in this round may have mended it.
+            if !bad[i] || p.panel_kind(i) == MoldType::Custom || !panel_violates(problem, p, i) {
+                continue;
+            }
+            rechoose(problem, prep, p, i);
+            changed.push(i);
         }
-        let mut changed = false;
-        for i in 0..p.panels.len() {
-            if !ev.bad_panels[i] {
-                continue;
-            }
-            let cur = p.panel_kind(i);
-            if cur == MoldType::Custom {
-                continue;
-            }
-            let seg = p.panels[i].segment;
-            // The next costlier type whose own local fit is acceptable, else custom.
-            let cur_cost = problem.costs.panel(cur.name()) + problem.costs.mold(cur.name());
-            let mut best: Option<(f64, Panel, Mold)> = None;
-            if let Some(prep) = prep {
-                for (ti, t) in prep.types.iter().enumerate() {
-                    let c = problem.costs.panel(t.name()) + problem.costs.mold(t.name());
-                    if c <= cur_cost || prep.fits[seg].bad[ti] > 1.0 {
-                        continue;
-                    }
-                    if best.as_ref().is_none_or(|b| c < b.0) {
-                        let fit = prep.fits[seg].fits[ti].as_ref().expect("acceptable fit exists");
-                        best = Some((c, Panel { segment: seg, mold: usize::MAX, motion: fit.motion }, Mold { shape: fit.shape.clone() }));
-                    }
-                }
-            }
-            let (panel, mold) = match best {
-                Some((_, panel, mold)) => (panel, mold),
-                None => (Panel { segment: seg, mold: usize::MAX, motion: crate::molds::Motion::identity() }, Mold::custom()),
-            };
-            p.molds.push(mold);
-            p.panels[i] = Panel { mold: p.molds.len() - 1, ..panel };
-            changed = true;
+        if changed.is_empty() {
+            break;
         }
         p.compact();
-        if !changed {
-            return;
-        }
+        recheck(problem, p, &changed, &mut bad);
     }
     // Last resort: everything still in violation becomes custom, until nothing changes (custom
     // panels meet each other exactly, so this ends valid wherever F itself is smooth).
     loop {
-        let ev = evaluate(problem, p);
-        let mut changed = false;
-        for i in 0..p.panels.len() {
-            if ev.bad_panels[i] && p.panel_kind(i) != MoldType::Custom {
-                p.molds.push(Mold::custom());
-                p.panels[i].mold = p.molds.len() - 1;
-                p.panels[i].motion = crate::molds::Motion::identity();
-                changed = true;
-            }
+        let changed: Vec<usize> = (0..n).filter(|&i| bad[i] && p.panel_kind(i) != MoldType::Custom).collect();
+        if changed.is_empty() {
+            break;
+        }
+        for &i in &changed {
+            set_custom(p, i);
         }
         p.compact();
-        if !changed {
-            break;
+        recheck(problem, p, &changed, &mut bad);
+    }
+}
+
+/// Panel `i` takes the cheapest of its segment's own acceptable fits (by mold + panel cost, ties
+/// by type order) that does not violate against its current neighbours, else custom.
+fn rechoose(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling, i: usize) {
+    let seg = p.panels[i].segment;
+    let mut options: Vec<(f64, usize)> = Vec::new();
+    if let Some(prep) = prep {
+        for (ti, t) in prep.types.iter().enumerate() {
+            if prep.fits[seg].bad[ti] <= 1.0 && prep.fits[seg].fits[ti].is_some() {
+                options.push((problem.costs.panel(t.name()) + problem.costs.mold(t.name()), ti));
+            }
+        }
+        options.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    }
+    let before = p.panels[i].clone();
+    for (_, ti) in options {
+        let fit = prep.expect("options come from prep").fits[seg].fits[ti].as_ref().expect("checked above");
+        p.molds.push(Mold { shape: fit.shape.clone() });
+        p.panels[i] = Panel { segment: seg, mold: p.molds.len() - 1, motion: fit.motion };
+        if !panel_violates(problem, p, i) {
+            return;
+        }
+        p.molds.pop();
+        p.panels[i] = before.clone();
+    }
+    set_custom(p, i);
+}
+
+fn set_custom(p: &mut Paneling, i: usize) {
+    p.molds.push(Mold::custom());
+    p.panels[i].mold = p.molds.len() - 1;
+    p.panels[i].motion = Motion::identity();
+}
+
+/// Re-checks the changed panels and their neighbours (no other panel's samples moved).
+fn recheck(problem: &Problem, p: &Paneling, changed: &[usize], bad: &mut [bool]) {
+    let mut touched = vec![false; bad.len()];
+    for &i in changed {
+        touched[i] = true;
+        for j in problem.layout.neighbours(p.panels[i].segment) {
+            touched[j] = true;
+        }
+    }
+    for (i, t) in touched.iter().enumerate() {
+        if *t {
+            bad[i] = panel_violates(problem, p, i);
         }
     }
 }
