@@ -22,9 +22,16 @@ pub const BIG: usize = 5000;
 /// Generated layouts of at least this many panels enter the growth fit.
 pub const GROWTH_FROM: usize = 1200;
 
-/// Every case name, in the default order.
+/// Kink threshold factor of a warm case's re-solve (`facade-warm`: facade solved cold at its
+/// kink threshold, then re-solved warm at 1.5 × it, as after a slider move; only the re-solve
+/// is timed).
+pub const WARM_KINK_FACTOR: f64 = 1.5;
+
+/// Every case name, in the default order: the datasets, their warm re-solves, the grids.
 pub fn case_names() -> Vec<String> {
-    datasets::NAMES.iter().map(|s| s.to_string()).chain(GRID_SIZES.iter().map(|n| format!("n{n}"))).collect()
+    let sets = datasets::NAMES.iter().map(|s| s.to_string());
+    let warm = datasets::NAMES.iter().map(|s| format!("{s}-warm"));
+    sets.chain(warm).chain(GRID_SIZES.iter().map(|n| format!("n{n}"))).collect()
 }
 
 /// One benchmark input.
@@ -36,6 +43,9 @@ pub struct Case {
     pub panels: usize,
     /// The asked-for panel count of a generated layout; None for a dataset.
     pub grid: Option<usize>,
+    /// A warm case: each run re-solves warm after a cold solve, at [`WARM_KINK_FACTOR`] × the
+    /// kink threshold.
+    pub warm: bool,
 }
 
 impl Case {
@@ -43,8 +53,14 @@ impl Case {
     /// `nN` with N one of [`GRID_SIZES`].
     pub fn build(name: &str) -> Result<Case, String> {
         let unknown = || format!("unknown bench case {name:?} (one of {})", case_names().join(", "));
-        let (project, grid) = if let Some(d) = datasets::generate(name) {
+        let (base, warm) = match name.strip_suffix("-warm") {
+            Some(b) => (b, true),
+            None => (name, false),
+        };
+        let (project, grid) = if let Some(d) = datasets::generate(base) {
             (d.to_project(), None)
+        } else if warm {
+            return Err(unknown());
         } else {
             let n: usize = name.strip_prefix('n').and_then(|s| s.parse().ok()).ok_or_else(unknown)?;
             if !GRID_SIZES.contains(&n) {
@@ -52,7 +68,7 @@ impl Case {
             }
             (datasets::grid::project(n), Some(n))
         };
-        Ok(Case { name: name.to_string(), panels: project.layout.faces.len(), project, grid })
+        Ok(Case { name: name.to_string(), panels: project.layout.faces.len(), project, grid, warm })
     }
 
     /// Whether this case runs `runs_big` times instead of `runs`.
@@ -133,12 +149,21 @@ impl Timing {
 }
 
 /// Solves `case` `runs` times (the cost-minimising method, no progress) and collects the
-/// report's stage times; `on_run(k, report)` is called after run k (0-based).
+/// report's stage times; `on_run(k, report)` is called after run k (0-based). A warm case's
+/// run is a cold solve (not timed) and the warm re-solve after the kink change (timed).
 pub fn time_case(case: &Case, runs: usize, on_run: &mut dyn FnMut(usize, &Report)) -> Result<Timing, Error> {
     let options = Options::from_project(&case.project)?;
     let mut out = Timing { case: case.name.clone(), panels: case.panels, grid: case.grid, runs: Vec::with_capacity(runs) };
+    let mut moved = case.project.clone();
+    moved.thresholds.kink_deg *= WARM_KINK_FACTOR;
     for k in 0..runs {
-        let sol = solve::solve(&case.project, &options, &mut NoProgress)?;
+        let sol = if case.warm {
+            let mut warm = None;
+            solve::solve_warm(&case.project, &options, &mut NoProgress, &mut warm)?;
+            solve::solve_warm(&moved, &options, &mut NoProgress, &mut warm)?
+        } else {
+            solve::solve(&case.project, &options, &mut NoProgress)?
+        };
         on_run(k, &sol.report);
         out.runs.push(sol.report.seconds);
     }

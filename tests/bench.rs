@@ -50,3 +50,20 @@ fn bench_n100_one_run_has_all_stages() {
     // One grid case: no growth fit.
     assert!(bench::growth(&[t]).is_none());
 }
+
+/// A warm case re-solves after the kink change from the cold solve's state: its timed report
+/// is the warm one, at 1.5 × the threshold; warm grids are not cases.
+#[test]
+fn bench_warm_case_times_the_warm_resolve() {
+    let case = Case::build("facade-warm").unwrap();
+    assert!(case.warm && case.grid.is_none());
+    assert!(Case::build("n100-warm").is_err() && Case::build("nope-warm").is_err());
+    assert!(bench::case_names().iter().any(|c| c == "library-warm"));
+    let mut seen = Vec::new();
+    let t = bench::time_case(&case, 1, &mut |_, r| seen.push((r.thresholds.kink_deg, r.messages.clone(), r.valid))).unwrap();
+    assert_eq!(t.runs.len(), 1);
+    let (kink, messages, valid) = &seen[0];
+    assert!((kink - case.project.thresholds.kink_deg * bench::WARM_KINK_FACTOR).abs() < 1e-12, "{kink}");
+    assert!(valid);
+    assert!(messages.iter().any(|m| m.contains("warm-started")), "{messages:?}");
+}
