@@ -261,6 +261,17 @@ fn corner_normals_and_neighbours(
         }
     }
     let around = |v: u32| &inc[count[v as usize] as usize..count[v as usize + 1] as usize];
+    // Boundary vertices: on an edge that only one triangle has.
+    let mut boundary = vec![false; nv];
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            if !around(a).iter().any(|&f| f as usize != t && triangles[f as usize].contains(&b)) {
+                boundary[a as usize] = true;
+                boundary[b as usize] = true;
+            }
+        }
+    }
     let mut corners = Vec::with_capacity(triangles.len());
     let mut neighbours = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
@@ -277,6 +288,8 @@ fn corner_normals_and_neighbours(
             c[k] = sum.normalize_or_zero();
             if c[k] == DVec3::ZERO {
                 c[k] = nt;
+            } else if boundary[v as usize] {
+                c[k] = extrapolated_normal(vertices, triangles, face_normals, &around, v, c[k]).unwrap_or(c[k]);
             }
         }
         corners.push(c);
@@ -291,6 +304,76 @@ fn corner_normals_and_neighbours(
         neighbours.push(nb);
     }
     (corners, neighbours)
+}
+
+/// The normal at boundary vertex `v` from a local quadric: the one-sided average `fan` of its
+/// faces' normals is the normal about half a triangle inside (an error of first order in the
+/// triangle size, which on a curved boundary row exceeds a degree). Instead the height field
+/// z = a u + b w + c u² + d u w + e w² over `fan`'s tangent plane, least squares through `v` and
+/// the vertices of its two-ring (faces on `fan`'s side of any crease), gives the normal
+/// (−a, −b, 1) to second order. None when the ring does not determine the quadric.
+fn extrapolated_normal<'a>(
+    vertices: &[DVec3],
+    triangles: &[[u32; 3]],
+    face_normals: &[DVec3],
+    around: &impl Fn(u32) -> &'a [u32],
+    v: u32,
+    fan: DVec3,
+) -> Option<DVec3> {
+    let p = vertices[v as usize];
+    let t1 = if fan.x.abs() < 0.9 { DVec3::X.cross(fan) } else { DVec3::Y.cross(fan) }.normalize();
+    let t2 = fan.cross(t1);
+    let mut ring: Vec<u32> = Vec::new();
+    for &f in around(v) {
+        for &w in &triangles[f as usize] {
+            for &g in around(w) {
+                if face_normals[g as usize].dot(fan) >= CREASE_COS {
+                    ring.extend(triangles[g as usize]);
+                }
+            }
+        }
+    }
+    ring.sort_unstable();
+    ring.dedup();
+    let mut m = [[0.0f64; 6]; 5]; // normal equations, right-hand side in column 5
+    let mut scale: f64 = 0.0;
+    for &w in ring.iter().filter(|&&w| w != v) {
+        let d = vertices[w as usize] - p;
+        scale = scale.max(d.length());
+    }
+    if !(scale > 0.0) {
+        return None;
+    }
+    for &w in ring.iter().filter(|&&w| w != v) {
+        let d = (vertices[w as usize] - p) / scale;
+        let (u, w2, z) = (d.dot(t1), d.dot(t2), d.dot(fan));
+        let x = [u, w2, u * u, u * w2, w2 * w2];
+        for i in 0..5 {
+            for j in 0..5 {
+                m[i][j] += x[i] * x[j];
+            }
+            m[i][5] += x[i] * z;
+        }
+    }
+    // Gaussian elimination with partial pivoting; a tiny pivot means the ring is degenerate.
+    for col in 0..5 {
+        let piv = (col..5).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+        if !(m[piv][col].abs() > 1e-9) {
+            return None;
+        }
+        m.swap(col, piv);
+        for r in 0..5 {
+            if r != col {
+                let f = m[r][col] / m[col][col];
+                for c in col..6 {
+                    m[r][c] -= f * m[col][c];
+                }
+            }
+        }
+    }
+    let (a, b) = (m[0][5] / m[0][0], m[1][5] / m[1][1]);
+    let n = (fan - t1 * a - t2 * b).normalize_or_zero();
+    (n != DVec3::ZERO && n.dot(fan) > CREASE_COS).then_some(n)
 }
 
 #[cfg(test)]
@@ -323,6 +406,26 @@ mod tests {
         assert!((h.normal - DVec3::Z).length() < 1e-12);
         assert!((h.distance - 2.0).abs() < 1e-12);
         assert_eq!(s.ray_hit(DVec3::new(0.5, 0.5, 1.0), DVec3::NEG_Z, 10.0).map(|t| (t * 1e9).round()), Some(1e9));
+    }
+
+    #[test]
+    fn boundary_corner_normals_are_extrapolated() {
+        // A cylinder patch, radius 5, 1 rad around and 2 m along, 8 × 8 quads: the one-sided
+        // average at a boundary vertex is off by about half a quad's turn (~3.6°).
+        let r = 5.0;
+        let s = grid(8, |u, v| {
+            let th = u - 0.5;
+            DVec3::new(r * th.sin(), 2.0 * v, r * th.cos())
+        });
+        let mut worst: f64 = 0.0;
+        for (t, tri) in s.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let p = s.vertices[tri[k] as usize];
+                let exact = DVec3::new(p.x, 0.0, p.z).normalize();
+                worst = worst.max(s.corner_normals[t][k].angle_between(exact).to_degrees());
+            }
+        }
+        assert!(worst < 0.2, "worst corner normal off by {worst}°");
     }
 
     #[test]
