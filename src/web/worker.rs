@@ -18,6 +18,10 @@ use crate::clock::Stopwatch;
 use crate::problem::Problem;
 use crate::solve::{self as api, Solution};
 
+/// The largest generated layout `load_example("gridN")` builds (the stress test's 10 000 with
+/// room to spare; each panel is 32 triangles of F).
+pub const MAX_GRID_PANELS: usize = 20_000;
+
 /// What the page may override when it asks for a solve (all optional).
 #[derive(Debug, Default, Deserialize)]
 pub struct SolveOptions {
@@ -99,9 +103,19 @@ impl Session {
             files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None }
     }
 
-    /// Loads a built-in example; returns the input summary as JSON.
+    /// Loads a built-in example: `facade`, `tower`, `library`, or `gridN`, the generated
+    /// stress layout of about N panels ([`crate::datasets::grid`], as `examples/stress` and
+    /// `paneling bench`'s `nN` cases; 1 ≤ N ≤ [`MAX_GRID_PANELS`]). Returns the input summary
+    /// as JSON.
     pub fn load_example(&mut self, name: &str) -> Result<String, JsError> {
-        let p = crate::datasets::project(name).ok_or_else(|| err(format!("unknown example {name:?} (facade, tower, library)")))?;
+        let unknown = || err(format!("unknown example {name:?} (facade, tower, library, or gridN for a generated layout of N ≤ {MAX_GRID_PANELS} panels)"));
+        let p = match name.strip_prefix("grid") {
+            Some(n) => match n.parse::<usize>() {
+                Ok(n) if (1..=MAX_GRID_PANELS).contains(&n) => crate::datasets::grid::project(n),
+                _ => return Err(unknown()),
+            },
+            None => crate::datasets::project(name).ok_or_else(unknown)?,
+        };
         self.set(p, name, "example", format!("example {name}"), ("", ""));
         Ok(self.summary())
     }
