@@ -3,6 +3,31 @@
 
 let nextId = 1;
 
+const WASM_URL = new URL('./pkg/paneling_worker_bg.wasm', import.meta.url);
+let compiled = null;
+
+/// The solver's wasm module, compiled once per page (streaming, off the main thread) and posted
+/// to every worker — the first one, its respawns after a cancel or a crash, the sweep's — which
+/// then only instantiates it. Resolves to null when the page cannot compile it (a host that
+/// serves .wasm with another MIME type, say): each worker then fetches and compiles it itself
+/// and reports any failure.
+export function solverModule() {
+  compiled ??= WebAssembly.compileStreaming(fetch(WASM_URL))
+    .catch(() => fetch(WASM_URL).then((r) => {
+      if (!r.ok) throw new Error(`${r.status} ${r.statusText}`);
+      return r.arrayBuffer();
+    }).then((b) => WebAssembly.compile(b)))
+    .catch((e) => { console.warn('the page could not compile the solver; each worker compiles its own:', e); return null; });
+  return compiled;
+}
+
+function startWorker() {
+  const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  // The worker waits for this first message; requests posted before it queue up there.
+  solverModule().then((module) => w.postMessage({ type: 'init', module }));
+  return w;
+}
+
 export class SolverWorker {
   /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned already).
   constructor({ onCrash } = {}) {
@@ -17,7 +42,9 @@ export class SolverWorker {
   spawn() {
     this.pending = new Map();
     this.loaded = null;
-    const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    /// Resolves when this instance has started its wasm (for the page's boot marks).
+    this.ready = new Promise((resolve) => { this.onReady = resolve; });
+    const w = startWorker();
     this.worker = w;
     w.onmessage = (e) => this.receive(e.data);
     w.onerror = (e) => {
@@ -27,7 +54,7 @@ export class SolverWorker {
   }
 
   receive(m) {
-    if (m.type === 'ready') return;
+    if (m.type === 'ready') { this.onReady(); return; }
     const p = this.pending.get(m.id);
     if (m.type === 'error' && m.panic) {
       if (p) { this.pending.delete(m.id); p.reject(new Error(m.message)); }

@@ -9,9 +9,13 @@
 // 'exported', data} | {id, type: 'compared', rows} | {id, type: 'error', message, panic}.
 // Geometry arrays are transferred. `panic: true` means this instance is unusable (a Rust panic,
 // or any wasm trap such as running out of memory): the page replaces the worker.
+// First message: {type: 'init', module} — the page's compiled WebAssembly.Module (api.js
+// compiles it once for all workers), or null: then this worker fetches and compiles the wasm.
 import init, { Session, last_panic, debug_panic } from './pkg/paneling_worker.js';
 
-const ready = init({ module_or_path: new URL('./pkg/paneling_worker_bg.wasm', import.meta.url) });
+let start;
+const ready = new Promise((resolve) => { start = resolve; })
+  .then((module) => init({ module_or_path: module ?? new URL('./pkg/paneling_worker_bg.wasm', import.meta.url) }));
 let session = null;
 
 function buffers(geometry) {
@@ -72,6 +76,7 @@ async function handle(m) {
 }
 
 self.onmessage = (e) => {
+  if (e.data?.type === 'init') { start(e.data.module); return; }
   handle(e.data).catch((err) => {
     let panic = null;
     try { panic = last_panic(); } catch { /* the instance may be gone */ }
