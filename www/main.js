@@ -3,10 +3,11 @@
 import { View } from './view.js';
 import { SolverWorker } from './api.js';
 import * as ui from './ui.js';
-import { loadSession, saveSession } from './store.js';
+import { saveSession } from './store.js';
 import { TYPE_ORDER } from './colors.js';
 import { makeExport } from './exports.js';
 import { makeCompare, renderCompare } from './compare.js';
+import { early } from './boot.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -28,8 +29,14 @@ const app = {
   costPreset: 'glass',
   costTable: null,
   types: [...DEFAULT_TYPES],
-  metrics: { firstPaneling: null, firstResultAt: null, solves: [] },
+  inputGeometry: null, // the loaded surface alone (drawn until the first result)
+  // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
+  // the example loaded in the worker, its first result received, shown; firstPaneling: the
+  // first frame drawn with a result.
+  metrics: { firstPaneling: null, firstResultAt: null, solves: [], boot: { main: performance.now() } },
 };
+
+const mark = (k) => { app.metrics.boot[k] ??= Math.round(performance.now()); };
 
 // ---------------------------------------------------------------- status and errors
 
@@ -43,7 +50,7 @@ function setStatus(state, text, fraction = null) {
   $('cancel').hidden = state !== 'solving';
 }
 
-function showError(message) {
+function showError(message, { status = true } = {}) {
   const li = document.createElement('li');
   li.className = 'error';
   li.innerHTML = '<span class="msg"></span><button type="button" title="dismiss">×</button>';
@@ -51,7 +58,7 @@ function showError(message) {
   li.querySelector('button').onclick = () => li.remove();
   $('errors').appendChild(li);
   while ($('errors').children.length > 5) $('errors').firstChild.remove();
-  setStatus('error', 'error (see above)');
+  if (status) setStatus('error', 'error (see above)');
 }
 
 const isCancel = (e) => /^(cancelled|superseded)/.test(e?.message ?? '');
@@ -61,8 +68,10 @@ function fail(e) {
   return e;
 }
 
+const onCrash = (message, hadPending) => { if (!hadPending) showError(message); };
+
 function newWorker() {
-  return new SolverWorker({ onCrash: (message, hadPending) => { if (!hadPending) showError(message); } });
+  return new SolverWorker({ onCrash });
 }
 
 // ---------------------------------------------------------------- options and controls
@@ -137,10 +146,11 @@ function show(result, { fit = false } = {}) {
   app.fullReport = null;
   app.report = result.slim ?? JSON.parse(result.slimText);
   result.slim = app.report;
-  // The view first; the tables and plots in the next task, so neither task runs long.
+  // The view first; the tables and plots in a task after its next frame, so neither task runs
+  // long and the paneling is on screen before them.
   if (app.view) app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
   $('panel-info').hidden = true;
-  return new Promise((resolve) => setTimeout(() => {
+  return new Promise((resolve) => afterFrame(() => {
     resolve();
     if (app.shown !== result) return;
     if (app.view) ui.renderLegend($('legend'), app.view);
@@ -150,7 +160,15 @@ function show(result, { fit = false } = {}) {
     ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
     app.metrics.lastShownAt = performance.now();
     if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = app.metrics.lastShownAt;
-  }, 0));
+  }));
+}
+
+/// Runs `f` in a task after the next frame (at once-ish when no frame comes: a hidden page).
+function afterFrame(f) {
+  let done = false;
+  const run = () => { if (!done) { done = true; f(); } };
+  requestAnimationFrame(() => setTimeout(run, 0));
+  setTimeout(run, 100);
 }
 
 function showInput(r) {
@@ -163,6 +181,7 @@ function showInput(r) {
   app.report = null;
   app.shown = null;
   app.needFit = true;
+  app.inputGeometry = r.geometry;
   if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
   ui.renderStats($('stats'), null);
   $('panel-info').hidden = true;
@@ -177,23 +196,28 @@ function stopRunning(reason) {
   stopSweep();
 }
 
-async function load(input) {
+/// `wait: false` (the boot, which solves next and saves then) does not wait for the autosave;
+/// `reply`: the worker's reply to this input's load, requested already (boot.js).
+async function load(input, { wait = true, reply = null } = {}) {
   stopRunning('cancelled: a new input was loaded');
   setStatus('loading', 'loading…');
   try {
-    const r = await app.worker.load(input);
+    const r = await (reply ?? app.worker.load(input));
     showInput(r);
     setStatus('idle', `loaded ${r.summary.name}`);
-    await autosave({ now: true });
+    const saved = autosave({ now: true });
+    if (wait) await saved;
     return r.summary;
   } catch (e) {
     throw fail(e);
   }
 }
 
-function loadExample(name) {
+/// A built-in example: facade, tower, library, or gridN (a generated layout of about N panels,
+/// the stress test's). `opts` as for load().
+function loadExample(name, opts) {
   $('example').value = name;
-  return load({ type: 'load-example', name });
+  return load({ type: 'load-example', name }, opts);
 }
 
 async function loadFiles(files, roles) {
@@ -216,9 +240,12 @@ async function solve(options = {}) {
     });
     if (app.solving !== token) throw new Error('superseded');
     app.solving = null;
+    app.metrics.lastSolvedAt = performance.now();
+    mark('solved');
     const fit = app.needFit;
     app.needFit = false;
     await show(resultOf(r, opts), { fit });
+    mark('shown');
     app.metrics.solves.push(r.ms);
     setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
     await autosave({ now: true });
@@ -415,38 +442,56 @@ async function createView() {
   }
 }
 
+/// Starts the renderer; once it is up it draws whatever was loaded or solved meanwhile.
+async function startView() {
+  try {
+    const view = await createView();
+    $('backend').textContent = view.backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
+    $('backend').dataset.backend = view.backend;
+    view.onPick = (id) => {
+      view.setSelected(id);
+      ui.renderPanelInfo($('panel-info'), app.report, id);
+    };
+    view.onFrame = () => {
+      if (app.report && app.metrics.firstPaneling == null) app.metrics.firstPaneling = performance.now();
+    };
+    app.view = view;
+    mark('view');
+    if (app.shown) view.setResult(app.report, app.shown.geometry, { fit: true, thresholds: app.report.thresholds });
+    else if (app.inputGeometry) view.setInput(app.inputGeometry);
+    applyViewToggles();
+  } catch (e) {
+    $('backend').textContent = 'no renderer';
+    // The status line belongs to whatever the worker is doing meanwhile.
+    showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`, { status: false });
+  }
+}
+
 async function boot() {
   wire();
   ui.renderTypes($('types'), app.types, (t) => { app.types = t; uiSolve(); });
   ui.renderStats($('stats'), null);
   renderCompare($('compare-table'), null);
-  app.worker = newWorker();
+  // boot.js started the worker, the session read and the example's load already.
+  app.worker = early.worker;
+  app.worker.onCrash = onCrash;
+  app.worker.ready.then(() => mark('worker'));
   setStatus('loading', 'starting…');
-  const savedP = params.has('fresh') ? Promise.resolve(null) : loadSession();
-  try {
-    app.view = await createView();
-    $('backend').textContent = app.view.backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
-    $('backend').dataset.backend = app.view.backend;
-    app.view.onPick = (id) => {
-      app.view.setSelected(id);
-      ui.renderPanelInfo($('panel-info'), app.report, id);
-    };
-    app.view.onFrame = () => {
-      if (app.report && app.metrics.firstPaneling == null) app.metrics.firstPaneling = performance.now();
-    };
-    applyViewToggles();
-  } catch (e) {
-    $('backend').textContent = 'no renderer';
-    showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`);
-  }
-  const saved = await savedP;
+  // The renderer starts while the worker compiles, loads and solves: the first paneling waits
+  // for the slower of the two, not for both in turn.
+  const viewP = startView();
+  const saved = await early.saved;
+  const first = await early.load;
   if (saved?.input) {
+    await viewP;
     await restore(saved);
   } else {
-    const name = params.get('example') ?? 'facade';
-    if (name !== 'none') {
-      await loadExample(name).then(() => solve()).catch(() => {});
+    if (first) {
+      $('example').value = first.input.name;
+      await load(first.input, { wait: false, reply: first.reply }).then(() => { mark('loaded'); return solve(); }).catch(() => {});
+      await viewP;
     } else {
+      await viewP;
       setStatus('idle', 'ready');
     }
   }
@@ -463,7 +508,7 @@ window.paneling = {
   sweep,
   export: exportFile,
   compare,
-  metrics: () => ({ ...app.metrics }),
+  metrics: () => ({ ...app.metrics, boot: { ...app.metrics.boot } }),
   // kind 'panic' (a Rust panic) or 'abort' (a trap without a panic, as out of memory gives).
   _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
   _types: TYPE_ORDER,

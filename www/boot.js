@@ -1,0 +1,32 @@
+// The page's entry module. It starts what the first paneling waits for before the page's other
+// modules and the renderer load — the solver's wasm compiling (api.js, once for every worker),
+// its worker, the autosaved session's read and, when there is none, the example's load in the
+// worker — and only then imports main.js (the UI, the renderer), which takes them over. (Module
+// requests beyond the browser's six connections per host queue up: the worker's come first.)
+import { SolverWorker } from './api.js';
+import { loadSession } from './store.js';
+
+const params = new URLSearchParams(location.search);
+const worker = new SolverWorker();
+const saved = params.has('fresh') ? Promise.resolve(null) : loadSession();
+const name = params.get('example') ?? 'facade';
+/// The input asked for and the worker's reply to it (a promise), or null: a session to restore,
+/// or ?example=none.
+const load = saved.then((s) => {
+  if (s?.input || name === 'none') return null;
+  const input = { type: 'load-example', name };
+  const reply = worker.load(input);
+  reply.catch(() => {}); // main.js reports it
+  return { input, reply };
+});
+
+export const early = { worker, saved, load };
+
+import('./main.js').catch((e) => {
+  const li = document.createElement('li');
+  li.className = 'error';
+  li.textContent = `the page failed to start: ${e?.message ?? e}`;
+  document.getElementById('errors')?.appendChild(li);
+  const st = document.getElementById('status');
+  if (st) { st.dataset.state = 'error'; document.getElementById('status-text').textContent = 'error (see above)'; }
+});
