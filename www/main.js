@@ -150,16 +150,20 @@ function show(result, { fit = false } = {}) {
   // long and the paneling is on screen before them.
   if (app.view) app.view.setResult(app.report, result.geometry, { fit, thresholds: app.report.thresholds });
   $('panel-info').hidden = true;
-  return new Promise((resolve) => afterFrame(() => {
-    resolve();
-    if (app.shown !== result) return;
-    if (app.view) ui.renderLegend($('legend'), app.view);
-    ui.renderStats($('stats'), app.report, result.ms);
-    const t = app.report.thresholds;
-    ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm });
-    ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg });
+  // One task per table or plot: on a 10 000-panel result each takes tens of milliseconds.
+  const t = app.report.thresholds;
+  const steps = [
+    () => { if (app.view) ui.renderLegend($('legend'), app.view); ui.renderStats($('stats'), app.report, result.ms); },
+    () => ui.cumulativePlot($('hist-divergence'), result.geometry.sampleDivergence, { unit: 'mm', threshold: t.divergence_mm }),
+    () => ui.cumulativePlot($('hist-kink'), result.geometry.sampleKink, { unit: '°', threshold: t.kink_deg }),
+  ];
+  return new Promise((resolve) => afterFrame(function next() {
+    if (app.shown !== result) { resolve(); return; }
+    steps.shift()();
+    if (steps.length) { setTimeout(next, 0); return; }
     app.metrics.lastShownAt = performance.now();
     if (app.metrics.firstResultAt == null) app.metrics.firstResultAt = app.metrics.lastShownAt;
+    resolve();
   }));
 }
 

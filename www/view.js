@@ -62,8 +62,15 @@ export class View {
     });
   }
 
+  /// Uploads the reference surface unless it is the one drawn already (every solve result
+  /// carries it again: re-uploading a 320 000-triangle surface is most of a 100 ms task).
   setSurface(g) {
-    this.v.set_surface(g.surfacePositions, g.surfaceNormals, g.surfaceIndices);
+    const s = [g.surfacePositions, g.surfaceNormals, g.surfaceIndices];
+    const same = (a, b) => a === b || (a && b && a.length === b.length && a.every((x, i) => x === b[i] || (x !== x && b[i] !== b[i])));
+    if (!(this.surface && s.every((a, i) => same(a, this.surface[i])))) {
+      this.v.set_surface(...s);
+      this.surface = s;
+    }
     this.radius = g.radius;
   }
 
