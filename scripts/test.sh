@@ -10,9 +10,10 @@ LOG=test-artifacts/logs
 mkdir -p "$LOG"
 fail_stage=""
 
-# One timing load per backend in the test run (the README's median-of-5 figure comes from
-# `PANELING_FIRST_RUNS=5 npm run test:browser`).
-export PANELING_FIRST_RUNS="${PANELING_FIRST_RUNS:-1}"
+# Issue 8's figure: five fresh loads per backend, median (about a minute in all; set
+# PANELING_FIRST_RUNS=1 for a quicker run). The stress test (10 000 panels, one backend) adds
+# about 3.5 minutes; PANELING_STRESS_PANELS picks another size.
+export PANELING_FIRST_RUNS="${PANELING_FIRST_RUNS:-5}"
 
 bash scripts/setup.sh || { echo "setup failed"; echo "0 passed, 1 failed"; exit 1; }
 
@@ -26,7 +27,7 @@ bash scripts/build.sh 2>&1 | tee "$LOG/build.log"
 build_rc=${PIPESTATUS[0]}
 web_pass=0; web_fail=0
 if [ "$build_rc" = 0 ]; then
-  node --test --test-concurrency=1 --test-reporter=spec tests/node/determinism.test.mjs tests/browser/app.test.mjs tests/browser/compare.test.mjs tests/browser/recovery.test.mjs tests/browser/examples.test.mjs tests/browser/first-paneling.test.mjs 2>&1 | tee "$LOG/browser.log"
+  node --test --test-concurrency=1 --test-reporter=spec tests/node/determinism.test.mjs tests/browser/app.test.mjs tests/browser/compare.test.mjs tests/browser/recovery.test.mjs tests/browser/examples.test.mjs tests/browser/first-paneling.test.mjs tests/browser/stress.test.mjs 2>&1 | tee "$LOG/browser.log"
   node_rc=${PIPESTATUS[0]}
   web_pass=$(grep -E '^ℹ pass [0-9]+' "$LOG/browser.log" | awk '{print $3}' | tail -1)
   web_fail=$(grep -E '^ℹ fail [0-9]+' "$LOG/browser.log" | awk '{print $3}' | tail -1)

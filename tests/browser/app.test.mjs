@@ -169,8 +169,16 @@ for (const backend of BACKENDS) {
 
     test('a sweep runs in parallel workers and yields a clickable plot', async () => {
       const { page, context } = await small();
+      // The page compiled the solver once at load; the sweep's workers only instantiate it.
+      const wasmFetches = [];
+      const workers = [];
+      context.on('request', (r) => { if (r.url().endsWith('/paneling_worker_bg.wasm')) wasmFetches.push(r.url()); });
+      page.on('worker', (w) => workers.push(w.url()));
       const pts = await page.evaluate(() => window.paneling.sweep({ from: 0.5, to: 4, steps: 4 }));
       assert.equal(pts.length, 4);
+      assert.deepEqual(wasmFetches, [], 'no sweep worker fetches (and compiles) the wasm again');
+      const cores = await page.evaluate(() => navigator.hardwareConcurrency || 2);
+      assert.equal(workers.length, Math.min(cores, 4), 'one sweep worker per core (at most one per point)');
       for (const p of pts) assert.ok(p.total_cost > 0);
       assert.equal(await page.$$eval('#sweep-plot circle.pt', (c) => c.length), 4);
       // Points may overlap (same cost and kink): dispatch the click on the one wanted.
