@@ -9,7 +9,8 @@
 // `performance.now()` (whose origin is the navigation start) right after the first frame that
 // draws a solve result was rendered on the canvas (view.js `renderNow` → `onFrame`); the script
 // then checks the canvas is not blank. Also reported: the solve in the worker (`metrics().solves[0]`)
-// and the page's own boot marks (`metrics().boot`, ms since navigation start).
+// and the rest (first paneling − solve, per load: what the page itself adds) and the page's
+// own boot marks (`metrics().boot`, ms since navigation start).
 import fs from 'node:fs';
 import { pathToFileURL } from 'node:url';
 import { serve, launch, openPage, waitState, canvasStats } from '../tests/browser/helpers.mjs';
@@ -41,13 +42,15 @@ export async function measureFirstPaneling({ browser, srv, backend, runs = 5, ex
       await context.close();
     }
   }
-  return { backend, example, times, solves, boots, median: median(times), medianSolve: median(solves) };
+  const overheads = times.map((t, i) => t - solves[i]);
+  return { backend, example, times, solves, overheads, boots, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
 }
 
 /// The `# ` line of one backend's result.
 export function describeResult(r) {
   return `# ${r.backend}: time to first paneling (${r.example}): median ${sec(r.median)} s over ${r.times.length} loads ` +
-    `[${r.times.map(sec).join(', ')}]; of which solving in the worker: median ${sec(r.medianSolve)} s [${r.solves.map(sec).join(', ')}]`;
+    `[${r.times.map(sec).join(', ')}]; of which solving in the worker: median ${sec(r.medianSolve)} s [${r.solves.map(sec).join(', ')}]; ` +
+    `the rest (page start-up, load, transfer, drawing): median ${sec(r.medianOverhead)} s`;
 }
 
 async function main() {

@@ -7,7 +7,9 @@ import { SolverWorker } from './api.js';
 import { loadSession } from './store.js';
 
 const params = new URLSearchParams(location.search);
-const worker = new SolverWorker();
+// Crashes before main.js is up (a worker that cannot start, say) wait for its handler.
+const crashes = [];
+const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a) });
 const saved = params.has('fresh') ? Promise.resolve(null) : loadSession();
 const name = params.get('example') ?? 'facade';
 /// The input asked for and the worker's reply to it (a promise), or null: a session to restore,
@@ -20,7 +22,7 @@ const load = saved.then((s) => {
   return { input, reply };
 });
 
-export const early = { worker, saved, load };
+export const early = { worker, saved, load, crashes };
 
 import('./main.js').catch((e) => {
   const li = document.createElement('li');

@@ -479,6 +479,7 @@ async function boot() {
   // boot.js started the worker, the session read and the example's load already.
   app.worker = early.worker;
   app.worker.onCrash = onCrash;
+  for (const c of early.crashes.splice(0)) onCrash(...c);
   app.worker.ready.then(() => mark('worker'));
   setStatus('loading', 'starting…');
   // The renderer starts while the worker compiles, loads and solves: the first paneling waits

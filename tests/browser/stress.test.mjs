@@ -86,14 +86,17 @@ describe(`stress: ${PANELS} panels on ${BACKEND}`, () => {
       const m = window.paneling.metrics();
       await new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500)));
       obs.disconnect();
-      const within = (a, b) => long.filter((e) => e.start >= a && e.start < b);
+      // Tasks that began at or after a and ended before b.
+      const within = (a, b) => long.filter((e) => e.start >= a && e.start + e.ms < b);
       const max = (a, b) => Math.max(0, ...within(a, b).map((e) => e.ms));
-      // "during the solve": from the request until its reply arrived (solved mark); after: the
-      // page showing the result (tables, plots, upload, autosave).
+      // "while solving": tasks over by the time the reply had arrived (lastSolvedAt, set in the
+      // task that received it); "showing the result": that task and the later ones (parse,
+      // upload, frame, tables, plots, autosave).
       const solvedAt = m.lastSolvedAt ?? t2;
       return {
         input, summary, loadMs: t1 - t0, solveMs: m.solves.at(-1), wallMs: t2 - t1,
-        duringLoad: max(t0, t1), duringSolve: max(t1 + 200, solvedAt), afterSolve: max(solvedAt, Infinity),
+        duringLoad: max(t0, t1), duringSolve: max(t1 + 200, solvedAt),
+        afterSolve: Math.max(0, ...long.filter((e) => e.start + e.ms >= solvedAt).map((e) => e.ms)),
         over100: within(t1 + 200, solvedAt).filter((e) => e.ms > 100).length, long, t0, t1, solvedAt,
         heap: performance.memory ? performance.memory.usedJSHeapSize / 2 ** 20 : null,
       };
