@@ -131,7 +131,7 @@ function summaryOf(r) {
 
 /// A solve reply as the page keeps it.
 function resultOf(r, options) {
-  return { reportBytes: r.report, slimText: r.slim, geometry: r.geometry, ms: r.ms, options };
+  return { reportBytes: r.report, reportBlob: r.reportBlob ?? null, slimText: r.slim, geometry: r.geometry, ms: r.ms, options };
 }
 
 /// The full report (SPEC section 6) of what is shown; parsed on first use.
@@ -345,7 +345,11 @@ function autosave({ now = false } = {}) {
       options: uiOptions(),
       mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked,
       camera: v ? v.camera() : null,
-      result: app.shown ? { reportBytes: app.shown.reportBytes, slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options } : null,
+      result: app.shown ? {
+        // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
+        reportBytes: app.shown.reportBlob ? { blobOf: 'Uint8Array', blob: app.shown.reportBlob } : app.shown.reportBytes,
+        slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options,
+      } : null,
       compared: app.compared ?? null,
     }).catch((e) => console.warn('autosave failed', e));
   };

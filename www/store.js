@@ -23,17 +23,27 @@ function tx(mode, f) {
 
 // Typed arrays above BLOB_BYTES (a big result's report bytes and render geometry) are stored as
 // Blobs: IndexedDB's put clones its value on the page's thread in one task, ~300 ms for a
-// 10 000-panel result as typed arrays; a Blob is copied once and written off that thread.
+// 10 000-panel result as typed arrays; a Blob is written off that thread. Making a Blob copies
+// its bytes (~140 ms for that result's arrays together), so each is made in a task of its own,
+// and the worker sends the report's Blob ready-made (`{blobOf, blob}`, passed through as is).
 const BLOB_BYTES = 1 << 20;
 const TYPED = { Float32Array, Float64Array, Uint32Array, Int32Array, Uint16Array, Uint8Array };
+const nextTask = () => new Promise((resolve) => setTimeout(resolve, 0));
 
-function pack(v) {
+async function pack(v) {
   if (ArrayBuffer.isView(v) && v.byteLength > BLOB_BYTES && TYPED[v.constructor.name]) {
+    await nextTask();
     return { blobOf: v.constructor.name, blob: new Blob([v]) };
   }
-  if (Array.isArray(v)) return v.map(pack);
+  if (Array.isArray(v)) {
+    const out = [];
+    for (const x of v) out.push(await pack(x));
+    return out;
+  }
   if (v && typeof v === 'object' && Object.getPrototypeOf(v) === Object.prototype) {
-    return Object.fromEntries(Object.entries(v).map(([k, x]) => [k, pack(x)]));
+    const out = {};
+    for (const [k, x] of Object.entries(v)) out[k] = await pack(x);
+    return out;
   }
   return v;
 }
@@ -50,5 +60,11 @@ async function unpack(v) {
 }
 
 export const loadSession = () => tx('readonly', (s) => s.get(KEY)).then(unpack).catch(() => null);
-export const saveSession = (value) => tx('readwrite', (s) => s.put(pack(value), KEY));
+// Saves run one after the other, so a slow one (big Blobs) cannot overwrite a later one.
+let saving = Promise.resolve();
+export const saveSession = (value) => {
+  const done = saving.catch(() => {}).then(() => pack(value)).then((v) => tx('readwrite', (s) => s.put(v, KEY)));
+  saving = done;
+  return done;
+};
 export const clearSession = () => tx('readwrite', (s) => s.delete(KEY));

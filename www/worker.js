@@ -4,7 +4,8 @@
 // | {id, type: 'compare', options, methods} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}.
 // Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
-// 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), slim (JSON text of
+// 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
+// bytes as a Blob when over 1 MiB, for the page's autosave; else null), slim (JSON text of
 // the report without seams and interior points), seams, geometry, ms} | {id, type:
 // 'exported', data} | {id, type: 'compared', rows} | {id, type: 'error', message, panic}.
 // Geometry arrays are transferred. `panic: true` means this instance is unusable (a Rust panic,
@@ -51,7 +52,9 @@ async function handle(m) {
       const t0 = performance.now();
       const r = session.solve(JSON.stringify(m.options ?? {}), (stage, fraction) =>
         post({ type: 'progress', stage, fraction }));
-      post({ type: 'result', report: r.report, slim: r.slim, seams: r.seams, geometry: r.geometry, ms: performance.now() - t0 },
+      // A Blob copy of the report for the page's autosave, made here rather than on its thread.
+      const reportBlob = r.report.byteLength > (1 << 20) ? new Blob([r.report]) : null;
+      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, ms: performance.now() - t0 },
         [r.report.buffer, ...buffers(r.geometry)]);
       break;
     }
