@@ -190,6 +190,12 @@ impl Shape {
     pub fn dist_param_grad(&self, p: DVec3, n: DVec3) -> ParamGrad {
         with_kind!(self.kind, K => K::from_params(&self.params).grad(p, n), custom => [0.0; MAX_PARAMS])
     }
+
+    /// Whether the panel placed by `motion` over `samples` is a smooth piece of the base surface
+    /// (the solvers' admissibility: the cone's apex stays off the panel). True for custom.
+    pub fn admissible(&self, motion: &Motion, samples: &Samples) -> bool {
+        with_kind!(self.kind, K => K::from_params(&self.params).admissible(motion, samples), custom => true)
+    }
 }
 
 /// Points of one segment on the reference surface, with the reference unit normals there and

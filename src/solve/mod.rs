@@ -143,7 +143,7 @@ pub fn solve_problem_warm(
                 Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
                 _ => {
                     lap("fit", &mut seconds);
-                    let (mut best, mut violated) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
+                    let (mut best, violated) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
                     // The strict round is valid by construction only where the custom fallback
                     // (F itself) meets its neighbours: where it did not, the guarantee can
                     // cascade. The other trial-placement policy gives another depot; the
@@ -155,9 +155,7 @@ pub fn solve_problem_warm(
                         if alt.cost(problem) < best.cost(problem) - 1e-9 {
                             (best, registered) = (alt, reg2);
                         }
-                        violated = false;
                     }
-                    let _ = violated;
                     lap("search", &mut BTreeMap::new());
                     *warm = Some(Warm::new(problem, prep, registered));
                     best
@@ -188,7 +186,9 @@ fn schedule(
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<candidates::Candidate>,
 ) -> Result<(Paneling, bool), Error> {
-    let cont = continuous::ContinuousSettings::default();
+    // Over the whole layout the displacement gains little for its cost (library: 2 s more for
+    // the same violations); the polish and the retries, local, move the curve network.
+    let cont = continuous::ContinuousSettings { offsets: false, ..Default::default() };
     let relaxed: Vec<depot::Prepared> = settings
         .schedule
         .iter()
@@ -210,7 +210,8 @@ fn schedule(
     let mut strict_violated = false;
     for (round, mut p) in panelings.into_iter().enumerate() {
         let t = Stopwatch::start();
-        let before = evaluate(problem, &p).violations;
+        let ev = evaluate(problem, &p);
+        let before = ev.violations;
         strict_violated |= round == 0 && before > 0;
         if before > 0 {
             let mut q = p.clone();
@@ -223,14 +224,74 @@ fn schedule(
         seconds_add(seconds, "continuous", t.seconds());
         let t = Stopwatch::start();
         progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
+        let repaired = (before > 0).then(|| p.clone());
         upgrade::guarantee(problem, Some(prep), &mut p);
         seconds_add(seconds, "guarantee", t.seconds());
+        if progress.cancelled() {
+            return Err(Error::Cancelled);
+        }
+        let t = Stopwatch::start();
+        // The polish: on a round valid as it came from the depot (evaluated above), and where
+        // the guarantee upgraded panels (after they were retried); a round the continuous step
+        // made valid as a whole has nothing left for it.
+        let ev = match &repaired {
+            None => Some(ev),
+            Some(pre) => {
+                let upgraded = upgraded(problem, pre, &p);
+                (!upgraded.is_empty()).then(|| {
+                    if let Some(q) = retry_upgraded(problem, prep, pre, &p, &upgraded, progress) {
+                        p = q;
+                    }
+                    evaluate(problem, &p)
+                })
+            }
+        };
+        if let Some(q) = ev.and_then(|ev| continuous::polish(problem, &p, &ev, POLISH_NEAR, &POLISH, progress)) {
+            p = q;
+        }
+        seconds_add(seconds, "continuous", t.seconds());
         let c = p.cost(problem);
         if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
             best = Some((c, p));
         }
     }
     Ok((best.expect("the schedule has at least one round").1, strict_violated))
+}
+
+/// The polish runs on the panels at a seam sample over this share of its divergence or kink
+/// limit (below it, a round has nothing to gain).
+const POLISH_NEAR: f64 = 0.85;
+
+/// The polish's continuous step: a few iterations on the panels near their limits.
+const POLISH: continuous::ContinuousSettings =
+    continuous::ContinuousSettings { iterations: 3, rounds: 2, closeness: 0.05, fairness: 1.0, shapes: true, offsets: true, offset_share: 0.9, tangential: true };
+
+/// The panels of `p` that cost more than in `pre` (the guarantee upgraded them).
+fn upgraded(problem: &Problem, pre: &Paneling, p: &Paneling) -> Vec<usize> {
+    let cost = |q: &Paneling, i: usize| problem.costs.panel(q.panel_kind(i).name()) + problem.costs.mold(q.panel_kind(i).name());
+    (0..p.panels.len()).filter(|&i| cost(p, i) > cost(pre, i) + 1e-12).collect()
+}
+
+/// After the guarantee repaired `pre` into the valid `p`: the `upgraded` panels back on their
+/// cheaper molds, the continuous step over them and their neighbours (with the curve network
+/// there), then the guarantee again: the result where it is valid and cheaper than `p`.
+fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: &Paneling, upgraded: &[usize], progress: &mut dyn Progress) -> Option<Paneling> {
+    if progress.cancelled() {
+        return None;
+    }
+    let mut free = vec![false; p.panels.len()];
+    for &i in upgraded {
+        free[i] = true;
+        for &e in &problem.layout.face_edges[pre.panels[i].segment] {
+            for &f in &problem.layout.edges[e as usize].faces {
+                free[f as usize] = true;
+            }
+        }
+    }
+    let mut q = pre.clone();
+    continuous::optimise_free(problem, &mut q, &continuous::ContinuousSettings::default(), &free, progress);
+    upgrade::guarantee(problem, Some(prep), &mut q);
+    (evaluate(problem, &q).valid() && q.cost(problem) < p.cost(problem) - 1e-9).then_some(q)
 }
 
 fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {
