@@ -176,8 +176,12 @@ pub fn solve_problem_warm(
 }
 
 /// The schedule of discrete rounds on prepared fits: the strict depot, then (small layouts)
-/// depots at relaxed shares pulled back by the continuous step; each made valid by the
-/// guarantee, the cheapest wins. Also says whether the strict round needed repairs.
+/// depots at relaxed shares. A round with violations goes through the continuous step (motions
+/// and shared mold parameters) and the guarantee; the panels the guarantee upgraded are then
+/// retried on their cheaper molds with a local continuous step (curve network included). A
+/// valid round, or one with upgrades, is polished (the continuous step on the panels near their
+/// limits, kept where it stays valid at the same cost). The cheapest wins. Also says whether
+/// the strict round needed repairs.
 fn schedule(
     problem: &Problem,
     prep: &depot::Prepared,

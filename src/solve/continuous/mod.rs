@@ -106,7 +106,7 @@ pub fn optimise_free(problem: &Problem, p: &mut Paneling, settings: &ContinuousS
                         *p = trial;
                         energy = e1;
                         accepted = true;
-                        lambda = (lambda * 0.1).max(1e-9);
+                        lambda = (lambda * 0.1).max(1e-6);
                         break;
                     }
                 }

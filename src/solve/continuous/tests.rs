@@ -70,7 +70,6 @@ fn jacobians_match_finite_differences() {
                 worst = worst.max((d - jx).abs());
                 scale = scale.max(d.abs());
             }
-            eprintln!("{:?} {name}: worst first-order error {worst:e} of {scale:e}", shape.kind);
             assert!(scale > 0.0 && worst < 0.05 * scale, "{:?} {name}: worst first-order error {worst:e} of {scale:e}", shape.kind);
         }
     }
