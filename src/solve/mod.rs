@@ -180,9 +180,13 @@ pub fn solve_problem_warm(
 }
 
 /// The schedule of discrete rounds on prepared fits: the strict depot, then (small layouts)
-/// depots at relaxed shares pulled back by the continuous step; each made valid by the
-/// guarantee, the cheapest wins. Also returns what the strict round's repairs (the guarantee's
-/// upgrades) added to its cost.
+/// depots at relaxed shares. A round with violations goes through the continuous step (motions
+/// and shared mold parameters) and the guarantee; the panels the guarantee upgraded are then
+/// retried on their cheaper molds with a local continuous step (curve network included). A
+/// valid round, or one with upgrades, is polished (the continuous step on the panels near their
+/// limits, kept where it stays valid at the same cost). The cheapest wins. Also returns
+/// what the strict round's repairs (the guarantee's upgrades, after their retry) added to its
+/// cost.
 fn schedule(
     problem: &Problem,
     prep: &depot::Prepared,
@@ -191,7 +195,9 @@ fn schedule(
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<candidates::Candidate>,
 ) -> Result<(Paneling, f64), Error> {
-    let cont = continuous::ContinuousSettings::default();
+    // Over the whole layout the displacement gains little for its cost (library: 2 s more for
+    // the same violations); the polish and the retries, local, move the curve network.
+    let cont = continuous::ContinuousSettings { offsets: false, ..Default::default() };
     let relaxed: Vec<depot::Prepared> = settings
         .schedule
         .iter()
@@ -212,22 +218,63 @@ fn schedule(
     let mut best: Option<(f64, Paneling)> = None;
     let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {
-        let t = Stopwatch::start();
-        let before = evaluate(problem, &p).violations;
+        let ev = evaluate(problem, &p);
+        let before = ev.violations;
         let planned = p.cost(problem);
-        if before > 0 {
-            let mut q = p.clone();
-            progress.report("continuous", 0.75);
-            continuous::optimise(problem, &mut q, &cont, progress);
-            if evaluate(problem, &q).violations <= before {
-                p = q;
+        progress.report("continuous", 0.75 + 0.15 * round as f64 / settings.schedule.len() as f64);
+        let repaired = if before > 0 {
+            // Both Gauss–Newton models (with and without the sliding term, see
+            // `ContinuousSettings::sliding`), each then made valid by the guarantee: the cheaper
+            // result wins (each model won on some input; the guarantee is the cheap part).
+            let mut pulled: Option<(f64, Paneling, Paneling)> = None;
+            for sliding in [true, false] {
+                let t = Stopwatch::start();
+                let mut q = p.clone();
+                continuous::optimise(problem, &mut q, &continuous::ContinuousSettings { sliding, ..cont }, progress);
+                let pre = if evaluate(problem, &q).violations <= before { q } else { p.clone() };
+                seconds_add(seconds, "continuous", t.seconds());
+                let t = Stopwatch::start();
+                let mut g = pre.clone();
+                upgrade::guarantee(problem, Some(prep), &mut g);
+                seconds_add(seconds, "guarantee", t.seconds());
+                let c = g.cost(problem);
+                if pulled.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
+                    pulled = Some((c, pre, g));
+                }
             }
+            let (_, pre, g) = pulled.expect("two models ran");
+            p = g;
+            Some(pre)
+        } else {
+            let t = Stopwatch::start();
+            upgrade::guarantee(problem, Some(prep), &mut p);
+            seconds_add(seconds, "guarantee", t.seconds());
+            None
+        };
+        progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
+        if progress.cancelled() {
+            return Err(Error::Cancelled);
+        }
+        let t = Stopwatch::start();
+        // The polish: on a round valid as it came from the depot (evaluated above), and where
+        // the guarantee upgraded panels (after they were retried); a round the continuous step
+        // made valid as a whole has nothing left for it.
+        let ev = match &repaired {
+            None => Some(ev),
+            Some(pre) => {
+                let upgraded = upgraded(problem, pre, &p);
+                (!upgraded.is_empty()).then(|| {
+                    if let Some(q) = retry_upgraded(problem, prep, pre, &p, &upgraded, progress) {
+                        p = q;
+                    }
+                    evaluate(problem, &p)
+                })
+            }
+        };
+        if let Some(q) = ev.and_then(|ev| continuous::polish(problem, &p, &ev, POLISH_NEAR, &POLISH, progress)) {
+            p = q;
         }
         seconds_add(seconds, "continuous", t.seconds());
-        let t = Stopwatch::start();
-        progress.report("guarantee", 0.9 + 0.05 * round as f64 / settings.schedule.len() as f64);
-        upgrade::guarantee(problem, Some(prep), &mut p);
-        seconds_add(seconds, "guarantee", t.seconds());
         let c = p.cost(problem);
         if round == 0 {
             strict_repair = c - planned;
@@ -237,6 +284,42 @@ fn schedule(
         }
     }
     Ok((best.expect("the schedule has at least one round").1, strict_repair))
+}
+
+/// The polish runs on the panels at a seam sample over this share of its divergence or kink
+/// limit (below it, a round has nothing to gain).
+const POLISH_NEAR: f64 = 0.85;
+
+/// The polish's continuous step: a few iterations on the panels near their limits.
+const POLISH: continuous::ContinuousSettings =
+    continuous::ContinuousSettings { iterations: 3, rounds: 2, closeness: 0.05, fairness: 1.0, shapes: true, offsets: true, offset_share: 0.9, tangential: true, sliding: true };
+
+/// The panels of `p` that cost more than in `pre` (the guarantee upgraded them).
+fn upgraded(problem: &Problem, pre: &Paneling, p: &Paneling) -> Vec<usize> {
+    let cost = |q: &Paneling, i: usize| problem.costs.panel(q.panel_kind(i).name()) + problem.costs.mold(q.panel_kind(i).name());
+    (0..p.panels.len()).filter(|&i| cost(p, i) > cost(pre, i) + 1e-12).collect()
+}
+
+/// After the guarantee repaired `pre` into the valid `p`: the `upgraded` panels back on their
+/// cheaper molds, the continuous step over them and their neighbours (with the curve network
+/// there), then the guarantee again: the result where it is valid and cheaper than `p`.
+fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: &Paneling, upgraded: &[usize], progress: &mut dyn Progress) -> Option<Paneling> {
+    if progress.cancelled() {
+        return None;
+    }
+    let mut free = vec![false; p.panels.len()];
+    for &i in upgraded {
+        free[i] = true;
+        for &e in &problem.layout.face_edges[pre.panels[i].segment] {
+            for &f in &problem.layout.edges[e as usize].faces {
+                free[f as usize] = true;
+            }
+        }
+    }
+    let mut q = pre.clone();
+    continuous::optimise_free(problem, &mut q, &continuous::ContinuousSettings::default(), &free, progress);
+    upgrade::guarantee(problem, Some(prep), &mut q);
+    (evaluate(problem, &q).valid() && q.cost(problem) < p.cost(problem) - 1e-9).then_some(q)
 }
 
 fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {
