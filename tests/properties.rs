@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use paneling::analytic;
 use paneling::io::project::Project;
 use paneling::io::report::Report;
-use paneling::molds::synth::{patch, patch_with, Lcg, Patch};
+use paneling::molds::synth::{patch, patch_with, random_shape, Lcg, Patch};
 use paneling::molds::{fit_local, project_world, register, Fit, MoldType, Motion, Shape, Sym};
 use paneling::problem::Problem;
 use paneling::quality::check::check;
@@ -35,45 +35,6 @@ fn config(cases: u32) -> ProptestConfig {
 
 // ---------------------------------------------------------------------------------------------
 // Rigid-motion invariance of fits and registrations.
-
-/// A random shape of `kind` and the mold-space centre of a 2 m patch on it.
-fn random_shape(kind: MoldType, rng: &mut Lcg) -> (Shape, DVec3) {
-    match kind {
-        MoldType::Plane => (Shape::new(kind, &[]), DVec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), 0.0)),
-        MoldType::Cylinder => {
-            let r = rng.range(2.0, 20.0);
-            (Shape::new(kind, &[r]), DVec3::new(0.0, rng.range(-5.0, 5.0), r))
-        }
-        MoldType::Cone => {
-            let deg: f64 = rng.range(15.0, 75.0);
-            let s0 = rng.range(3.0, 15.0) / deg.to_radians().sin();
-            let (sa, ca) = deg.to_radians().sin_cos();
-            (Shape::new(kind, &[deg]), DVec3::new(s0 * sa, 0.0, s0 * ca))
-        }
-        MoldType::Paraboloid => {
-            let a = rng.sign() * rng.range(0.02, 0.3);
-            let b = rng.sign() * rng.range(0.02, 0.3);
-            let (x0, y0) = (rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
-            (Shape::new(kind, &[a, b]), DVec3::new(x0, y0, 0.5 * (a * x0 * x0 + b * y0 * y0)))
-        }
-        MoldType::Torus => {
-            let r = rng.range(2.0, 6.0);
-            let big = r + rng.range(3.0, 10.0);
-            let v = rng.range(-3.1, 3.1);
-            (Shape::new(kind, &[big, r]), DVec3::new(big + r * v.cos(), 0.0, r * v.sin()))
-        }
-        MoldType::Cubic => {
-            let mut p = [0.0; 6];
-            p[0] = rng.sign() * rng.range(0.02, 0.3);
-            p[1] = rng.sign() * rng.range(0.02, 0.3);
-            for v in &mut p[2..] {
-                *v = rng.range(-0.03, 0.03);
-            }
-            (Shape::new(kind, &p), DVec3::ZERO)
-        }
-        MoldType::Custom => unreachable!(),
-    }
-}
 
 /// Relative distance between parameter vectors, up to the frame symmetries that keep the type
 /// (paraboloid and cubic coefficients are given in a principal frame with 8 choices).

@@ -146,53 +146,9 @@ pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> 
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use super::super::synth::{patch, patch_with, random_motion, sphere_projection, Lcg, Patch};
+    use super::super::synth::{patch, patch_with, random_motion, random_shape, sphere_projection, Lcg, Patch};
     use super::super::{Shape, Sym};
     use super::*;
-
-    /// A random shape of each type, with the mold-space centre of a 2 m patch on it.
-    pub(crate) fn random_case(kind: MoldType, rng: &mut Lcg) -> (Shape, DVec3) {
-        match kind {
-            MoldType::Plane => (Shape::new(kind, &[]), DVec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), 0.0)),
-            MoldType::Cylinder => {
-                let r = rng.range(2.0, 20.0);
-                (Shape::new(kind, &[r]), DVec3::new(0.0, rng.range(-5.0, 5.0), r))
-            }
-            MoldType::Cone => {
-                let deg = rng.range(15.0, 75.0);
-                let rho = rng.range(3.0, 15.0);
-                let s0 = rho / deg.to_radians().sin();
-                let (sa, ca) = deg.to_radians().sin_cos();
-                (Shape::new(kind, &[deg]), DVec3::new(s0 * sa, 0.0, s0 * ca))
-            }
-            MoldType::Paraboloid => {
-                let a = rng.sign() * rng.range(0.02, 0.3);
-                let b = rng.sign() * rng.range(0.02, 0.3);
-                let (x0, y0) = (rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
-                (Shape::new(kind, &[a, b]), DVec3::new(x0, y0, 0.5 * (a * x0 * x0 + b * y0 * y0)))
-            }
-            MoldType::Torus => {
-                let r = rng.range(2.0, 6.0);
-                let big = r + rng.range(3.0, 10.0);
-                let v = rng.range(-3.1, 3.1);
-                (Shape::new(kind, &[big, r]), DVec3::new(big + r * v.cos(), 0.0, r * v.sin()))
-            }
-            MoldType::Cubic => {
-                // Away from umbilics: with a ≈ b a turned frame (cubic terms turned with it) plus
-                // a small slide fits almost exactly, and the parameters are not determined.
-                let mut p = [0.0f64; 6];
-                while (p[0] - p[1]).abs() < 0.02 {
-                    p[0] = rng.sign() * rng.range(0.02, 0.3);
-                    p[1] = rng.sign() * rng.range(0.02, 0.3);
-                }
-                for v in &mut p[2..] {
-                    *v = rng.range(-0.03, 0.03);
-                }
-                (Shape::new(kind, &p), DVec3::ZERO)
-            }
-            MoldType::Custom => unreachable!(),
-        }
-    }
 
     /// All parameter vectors equivalent to `p` under the frame symmetries that keep the type.
     pub(crate) fn equivalents(kind: MoldType, p: &[f64]) -> Vec<Vec<f64>> {
@@ -218,7 +174,7 @@ pub(crate) mod tests {
 
     pub(crate) fn case(kind: MoldType, seed: u64, noise: f64) -> (Shape, Motion, Patch) {
         let mut rng = Lcg::new(seed);
-        let (shape, c) = random_case(kind, &mut rng);
+        let (shape, c) = random_shape(kind, &mut rng);
         let m = random_motion(&mut rng, 20.0);
         let spin = rng.range(0.0, std::f64::consts::TAU);
         let p = patch(&shape, c, spin, 2.0, 8, &m, noise, &mut rng);

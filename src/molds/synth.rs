@@ -4,7 +4,7 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::{Motion, Samples, Shape};
+use super::{MoldType, Motion, Samples, Shape};
 
 /// Knuth's 64-bit LCG; plenty for test data and reproducible everywhere.
 #[derive(Clone, Debug)]
@@ -147,5 +147,50 @@ pub fn sphere_projection(radius: f64) -> impl Fn(DVec3) -> (DVec3, DVec3) {
     move |q: DVec3| {
         let n = q.normalize_or(DVec3::Z);
         (n * radius, n)
+    }
+}
+
+/// A random shape of each analytic type in the ranges the tests use (cubics away from
+/// umbilics), with the mold-space centre of a 2 m patch on it. Panics on custom.
+pub fn random_shape(kind: MoldType, rng: &mut Lcg) -> (Shape, DVec3) {
+    match kind {
+        MoldType::Plane => (Shape::new(kind, &[]), DVec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), 0.0)),
+        MoldType::Cylinder => {
+            let r = rng.range(2.0, 20.0);
+            (Shape::new(kind, &[r]), DVec3::new(0.0, rng.range(-5.0, 5.0), r))
+        }
+        MoldType::Cone => {
+            let deg = rng.range(15.0, 75.0);
+            let rho = rng.range(3.0, 15.0);
+            let s0 = rho / deg.to_radians().sin();
+            let (sa, ca) = deg.to_radians().sin_cos();
+            (Shape::new(kind, &[deg]), DVec3::new(s0 * sa, 0.0, s0 * ca))
+        }
+        MoldType::Paraboloid => {
+            let a = rng.sign() * rng.range(0.02, 0.3);
+            let b = rng.sign() * rng.range(0.02, 0.3);
+            let (x0, y0) = (rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+            (Shape::new(kind, &[a, b]), DVec3::new(x0, y0, 0.5 * (a * x0 * x0 + b * y0 * y0)))
+        }
+        MoldType::Torus => {
+            let r = rng.range(2.0, 6.0);
+            let big = r + rng.range(3.0, 10.0);
+            let v = rng.range(-3.1, 3.1);
+            (Shape::new(kind, &[big, r]), DVec3::new(big + r * v.cos(), 0.0, r * v.sin()))
+        }
+        MoldType::Cubic => {
+            // Away from umbilics: with a ≈ b a turned frame (cubic terms turned with it) plus
+            // a small slide fits almost exactly, and the parameters are not determined.
+            let mut p = [0.0f64; 6];
+            while (p[0] - p[1]).abs() < 0.02 {
+                p[0] = rng.sign() * rng.range(0.02, 0.3);
+                p[1] = rng.sign() * rng.range(0.02, 0.3);
+            }
+            for v in &mut p[2..] {
+                *v = rng.range(-0.03, 0.03);
+            }
+            (Shape::new(kind, &p), DVec3::ZERO)
+        }
+        MoldType::Custom => panic!("custom has no analytic shape"),
     }
 }

@@ -121,16 +121,7 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
     let panels: &[PanelMesh] = &sol.panel_meshes;
     let mm = problem.mm();
     let surf = project.surface_vertices();
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for p in surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())) {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    if !lo.is_finite() {
-        (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
-    }
-    let c = (lo + hi) * 0.5;
-    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+    let (c, mut g) = framed(surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())));
 
     let normals: Vec<Vec<DVec3>> = panels.iter().map(|m| vertex_normals(&m.positions, &m.triangles)).collect();
     let shapes = shapes(report);
@@ -198,11 +189,11 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
     g
 }
 
-/// The loaded surface alone (shown before the first solve), centred on its bounding box.
-pub fn surface_only(project: &Project) -> RenderGeometry {
-    let surf = project.surface_vertices();
+/// An empty geometry centred on the bounding box of `points` (the origin when there are none),
+/// with the box's half diagonal as its radius; also returns the centre.
+fn framed<'a>(points: impl Iterator<Item = &'a DVec3>) -> (DVec3, RenderGeometry) {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for p in &surf {
+    for p in points {
         lo = lo.min(*p);
         hi = hi.max(*p);
     }
@@ -210,7 +201,12 @@ pub fn surface_only(project: &Project) -> RenderGeometry {
         (lo, hi) = (DVec3::ZERO, DVec3::ZERO);
     }
     let c = (lo + hi) * 0.5;
-    let mut g = RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() };
+    (c, RenderGeometry { centre: c.to_array(), radius: ((hi - lo).length() * 0.5).max(1e-6), ..Default::default() })
+}
+
+/// The loaded surface alone (shown before the first solve), centred on its bounding box.
+pub fn surface_only(project: &Project) -> RenderGeometry {
+    let (c, mut g) = framed(project.surface_vertices().iter());
     g.fields = vec![("divergence", vec![]), ("kink", vec![]), ("deviation", vec![]), ("importance", vec![])];
     g.set_surface(project, c);
     g

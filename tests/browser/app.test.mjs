@@ -5,7 +5,7 @@
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { serve, launch, openPage, openSmall, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
+import { serve, launch, openPage, openSmall, waitState, canvasStats, flatGridObj as grid, ARTIFACTS, BACKENDS } from './helpers.mjs';
 
 const srv = await serve('/app/');
 after(() => srv.close());
@@ -46,16 +46,6 @@ for (const backend of BACKENDS) {
     test('two meshes load: the one with more faces is the surface, and the page says so', async () => {
       const { page, context } = await fresh('example=none');
       // A flat 2 m × 2 m surface of 8 × 8 quads (as triangles) and a 2 × 2 quad layout on it.
-      const grid = (n, tri) => {
-        const v = [], f = [];
-        for (let j = 0; j <= n; j++) for (let i = 0; i <= n; i++) v.push(`v ${(2 * i) / n} ${(2 * j) / n} 0`);
-        const id = (i, j) => j * (n + 1) + i + 1;
-        for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
-          if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-          else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-        }
-        return [...v, ...f].join('\n') + '\n';
-      };
       const r = await page.evaluate(async ({ s, l }) => {
         const sum = await window.paneling.loadFiles([new File([l], 'layout.obj'), new File([s], 'surface.obj')]);
         const info = document.getElementById('input-info').textContent;

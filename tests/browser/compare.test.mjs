@@ -5,7 +5,7 @@
 // layout, so the planar-quad mesh is exact).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { serve, launch, openPage, openSmall, waitState, ARTIFACTS, BACKENDS } from './helpers.mjs';
+import { serve, launch, openPage, openSmall, waitState, flatGridObj as grid, ARTIFACTS, BACKENDS } from './helpers.mjs';
 
 const srv = await serve('/app/');
 after(() => srv.close());
@@ -79,16 +79,6 @@ for (const backend of BACKENDS) {
       const { page, context } = await openPage(browser, srv, backend, 'example=none&fresh');
       await waitState(page, 'idle,done');
       // A flat 2 m square (8 × 8 quads as triangles) and a layout of 2 × 2 quads cut into triangles.
-      const grid = (n, tri) => {
-        const v = [], f = [];
-        for (let j = 0; j <= n; j++) for (let i = 0; i <= n; i++) v.push(`v ${(2 * i) / n} ${(2 * j) / n} 0`);
-        const id = (i, j) => j * (n + 1) + i + 1;
-        for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
-          if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-          else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-        }
-        return [...v, ...f].join('\n') + '\n';
-      };
       const rows = await page.evaluate(async ({ s, l }) => {
         await window.paneling.loadFiles([new File([s], 'flat.obj'), new File([l], 'tri-layout.obj')], { surface: 'flat.obj' });
         await window.paneling.solve({});

@@ -106,6 +106,19 @@ export async function canvasStats(page, file) {
 
 /// A small curved input that solves in well under a second: a cylindrical patch (radius 3 m,
 /// 1.2 rad × 2 m) as a triangle surface, and a `nu` × `nv` quad layout on it. OBJ text.
+/** OBJ text of a flat 2 m × 2 m square of n × n quads at z = 0 (each quad as two triangles when
+ * `tri`). */
+export function flatGridObj(n, tri) {
+  const v = [], f = [];
+  for (let j = 0; j <= n; j++) for (let i = 0; i <= n; i++) v.push(`v ${(2 * i) / n} ${(2 * j) / n} 0`);
+  const id = (i, j) => j * (n + 1) + i + 1;
+  for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
+    if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+    else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+  }
+  return [...v, ...f].join('\n') + '\n';
+}
+
 export function smallInput(nu = 4, nv = 3) {
   const obj = (n, m, tri) => {
     const v = [], f = [];
