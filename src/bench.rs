@@ -154,13 +154,17 @@ impl Timing {
 pub fn time_case(case: &Case, runs: usize, on_run: &mut dyn FnMut(usize, &Report)) -> Result<Timing, Error> {
     let options = Options::from_project(&case.project)?;
     let mut out = Timing { case: case.name.clone(), panels: case.panels, grid: case.grid, runs: Vec::with_capacity(runs) };
-    let mut moved = case.project.clone();
-    moved.thresholds.kink_deg *= WARM_KINK_FACTOR;
+    // A warm case's re-solve input: the kink threshold moved.
+    let moved = case.warm.then(|| {
+        let mut m = case.project.clone();
+        m.thresholds.kink_deg *= WARM_KINK_FACTOR;
+        m
+    });
     for k in 0..runs {
-        let sol = if case.warm {
+        let sol = if let Some(moved) = &moved {
             let mut warm = None;
             solve::solve_warm(&case.project, &options, &mut NoProgress, &mut warm)?;
-            solve::solve_warm(&moved, &options, &mut NoProgress, &mut warm)?
+            solve::solve_warm(moved, &options, &mut NoProgress, &mut warm)?
         } else {
             solve::solve(&case.project, &options, &mut NoProgress)?
         };

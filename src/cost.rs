@@ -100,9 +100,13 @@ impl CostTable {
     pub fn panel(&self, ty: &str) -> f64 {
         self.panel_cost.get(ty).copied().unwrap_or(0.0)
     }
+    /// Cost of one panel of type `ty` on a mold of its own (the mold serves no other panel).
+    pub fn own_mold(&self, ty: &str) -> f64 {
+        self.mold(ty) + self.panel(ty)
+    }
     /// Cost of making `n` panels custom.
     pub fn all_custom(&self, n: usize) -> f64 {
-        n as f64 * (self.mold("custom") + self.panel("custom"))
+        n as f64 * self.own_mold("custom")
     }
 }
 

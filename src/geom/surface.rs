@@ -321,8 +321,7 @@ fn extrapolated_normal<'a>(
     fan: DVec3,
 ) -> Option<DVec3> {
     let p = vertices[v as usize];
-    let t1 = if fan.x.abs() < 0.9 { DVec3::X.cross(fan) } else { DVec3::Y.cross(fan) }.normalize();
-    let t2 = fan.cross(t1);
+    let (t1, t2) = super::tangents(fan);
     let mut ring: Vec<u32> = Vec::new();
     for &f in around(v) {
         for &w in &triangles[f as usize] {

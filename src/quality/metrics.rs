@@ -68,22 +68,51 @@ pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
 /// Rounding allowance of every threshold comparison (mm or degrees).
 const TINY: f64 = 1e-9;
 
-/// Whether seam sample `k` of seam `e` (between panels `fi` and `fj`) fails a criterion:
-/// divergence, kink (not on sharp seams), or the deviation of the curve point or either
-/// panel point — the test [`evaluate`] counts as a violation.
-fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> bool {
-    let mm = problem.mm();
-    let c = sol.curve_point(problem, e, k);
-    let (pi, ni) = sol.project(problem, fi, c);
-    let (pj, nj) = sol.project(problem, fj, c);
-    if (pi - pj).length() / mm > problem.divergence_limit_mm(e, k) + TINY {
-        return true;
+/// Seam sample `k` of seam `e` (between panels `fi` and `fj`), measured as the report takes it.
+#[derive(Clone, Copy)]
+struct SampleMeasure {
+    c: DVec3,
+    pi: DVec3,
+    pj: DVec3,
+    div: f64,
+    kink: f64,
+    /// Deviation (mm) of the curve point and of each panel's point.
+    dev: [f64; 3],
+    kink_limit: f64,
+    div_tol: f64,
+    dev_tol: f64,
+    /// A kink over its limit on an unmarked seam.
+    bad_kink: bool,
+}
+
+impl SampleMeasure {
+    fn new(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> Self {
+        let mm = problem.mm();
+        let c = sol.curve_point(problem, e, k);
+        let (pi, ni) = sol.project(problem, fi, c);
+        let (pj, nj) = sol.project(problem, fj, c);
+        let kink = angle_deg(ni, nj);
+        let kink_limit = problem.kink_limit(e, k);
+        let dev = [c, pi, pj].map(|x| problem.surface.distance(x) / mm);
+        SampleMeasure {
+            c,
+            pi,
+            pj,
+            div: (pi - pj).length() / mm,
+            kink,
+            dev,
+            kink_limit,
+            div_tol: problem.divergence_limit_mm(e, k),
+            dev_tol: problem.deviation_limit_mm(e, k),
+            bad_kink: problem.layout.edges[e].sharp.is_none() && kink > kink_limit + TINY,
+        }
     }
-    if problem.layout.edges[e].sharp.is_none() && angle_deg(ni, nj) > problem.kink_limit(e, k) + TINY {
-        return true;
+
+    /// Whether it fails a criterion: divergence, kink (not on sharp seams), or the deviation
+    /// of the curve point or either panel point — what [`evaluate`] counts as a violation.
+    fn violates(&self) -> bool {
+        self.div > self.div_tol + TINY || self.bad_kink || self.dev[0].max(self.dev[1]).max(self.dev[2]) > self.dev_tol + TINY
     }
-    let dev_tol = problem.deviation_limit_mm(e, k);
-    [c, pi, pj].iter().any(|&x| problem.surface.distance(x) / mm > dev_tol + TINY)
 }
 
 /// Whether panel `i` takes part in a violation ([`Evaluation::bad_panels`]) with its
@@ -97,7 +126,7 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
         let edge = &problem.layout.edges[e];
         for k in 0..problem.edges[e].curve_points.len() {
             let bad = if edge.is_seam() {
-                seam_sample_violates(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize)
+                SampleMeasure::new(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize).violates()
             } else {
                 let (p, _) = sol.project(problem, i, sol.curve_point(problem, e, k));
                 problem.surface.distance(p) / mm > problem.deviation_limit_mm(e, k) + TINY
@@ -140,18 +169,9 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         let custom_pair = sol.panel_kind(fi) == MoldType::Custom && sol.panel_kind(fj) == MoldType::Custom;
         let mut worst_custom_kink: f64 = 0.0;
         for k in 0..n {
-            let c = sol.curve_point(problem, e, k);
-            let (pi, ni) = sol.project(problem, fi, c);
-            let (pj, nj) = sol.project(problem, fj, c);
-            let div = (pi - pj).length() / mm;
-            let kink = angle_deg(ni, nj);
-            let limit = problem.kink_limit(e, k);
-            let (div_tol, dev_tol) = (problem.divergence_limit_mm(e, k), problem.deviation_limit_mm(e, k));
-            let dev_c = problem.surface.distance(c) / mm;
-            let dev_i = problem.surface.distance(pi) / mm;
-            let dev_j = problem.surface.distance(pj) / mm;
-            let bad_kink = edge.sharp.is_none() && kink > limit + TINY;
-            if div > div_tol + TINY || bad_kink || dev_c.max(dev_i).max(dev_j) > dev_tol + TINY {
+            let sm = SampleMeasure::new(problem, sol, e, k, fi, fj);
+            let SampleMeasure { c, pi, pj, div, kink, dev: [dev_c, dev_i, dev_j], kink_limit: limit, div_tol, dev_tol, bad_kink } = sm;
+            if sm.violates() {
                 violations += 1;
                 bad_panels[fi] = true;
                 bad_panels[fj] = true;

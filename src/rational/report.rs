@@ -12,7 +12,6 @@
 use std::collections::BTreeMap;
 
 use glam::{DMat3, DVec3};
-use crate::math as m;
 
 use super::lm::optimize_pq;
 use super::{PqOptions, PqResult};
@@ -23,6 +22,7 @@ use crate::io::project::Project;
 use crate::molds::{MoldType, Motion, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
+use crate::quality::metrics::angle_deg;
 use crate::solve::{finish, Solution};
 
 /// The project with its layout vertices replaced by optimised ones (same faces).
@@ -190,7 +190,7 @@ pub fn strip_kinks(sol: &Solution, strips: &[Vec<usize>]) -> (f64, f64) {
         }
         let [i, j] = seam.panels;
         let (ni, nj) = (panel_normal(sol, i), panel_normal(sol, j));
-        let kink = m::atan2(ni.cross(nj).length(), ni.dot(nj)).to_degrees();
+        let kink = angle_deg(ni, nj);
         if of[i] == of[j] {
             within = within.max(kink);
         } else {

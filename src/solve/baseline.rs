@@ -27,7 +27,7 @@ pub fn local(problem: &Problem, prep: &Prepared) -> Paneling {
                 best = Some((c, ti));
             }
         }
-        let custom = problem.costs.panel("custom") + problem.costs.mold("custom");
+        let custom = problem.costs.own_mold("custom");
         match best {
             Some((c, ti)) if c < custom => {
                 let fit = sf.fits[ti].as_ref().expect("acceptable fit exists");

@@ -253,7 +253,7 @@ fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment 
     let mold_cost: Vec<f64> = cands.iter().map(|c| problem.costs.mold(name(c))).collect();
     let panel_cost: Vec<f64> = cands.iter().map(|c| problem.costs.panel(name(c))).collect();
     let covers: Vec<Vec<(usize, Motion)>> = cands.iter().map(|c| c.covers.iter().map(|(s, m, _)| (*s, *m)).collect()).collect();
-    let custom = problem.costs.mold("custom") + problem.costs.panel("custom");
+    let custom = problem.costs.own_mold("custom");
     let fallback = vec![custom; problem.layout.faces.len()];
     discrete::solve(&Instance { mold_cost: &mold_cost, panel_cost: &panel_cost, covers: &covers, fallback: &fallback })
 }

@@ -291,12 +291,11 @@ fn schedule(
 const POLISH_NEAR: f64 = 0.85;
 
 /// The polish's continuous step: a few iterations on the panels near their limits.
-const POLISH: continuous::ContinuousSettings =
-    continuous::ContinuousSettings { iterations: 3, rounds: 2, closeness: 0.05, fairness: 1.0, shapes: true, offsets: true, offset_share: 0.9, tangential: true, sliding: true };
+const POLISH: continuous::ContinuousSettings = continuous::ContinuousSettings { iterations: 3, ..continuous::ContinuousSettings::DEFAULT };
 
 /// The panels of `p` that cost more than in `pre` (the guarantee upgraded them).
 fn upgraded(problem: &Problem, pre: &Paneling, p: &Paneling) -> Vec<usize> {
-    let cost = |q: &Paneling, i: usize| problem.costs.panel(q.panel_kind(i).name()) + problem.costs.mold(q.panel_kind(i).name());
+    let cost = |q: &Paneling, i: usize| problem.costs.own_mold(q.panel_kind(i).name());
     (0..p.panels.len()).filter(|&i| cost(p, i) > cost(pre, i) + 1e-12).collect()
 }
 
@@ -310,10 +309,8 @@ fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: 
     let mut free = vec![false; p.panels.len()];
     for &i in upgraded {
         free[i] = true;
-        for &e in &problem.layout.face_edges[pre.panels[i].segment] {
-            for &f in &problem.layout.edges[e as usize].faces {
-                free[f as usize] = true;
-            }
+        for j in problem.layout.neighbours(pre.panels[i].segment) {
+            free[j] = true;
         }
     }
     let mut q = pre.clone();

@@ -59,18 +59,18 @@ pub fn guarantee(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling) {
 /// by type order) that does not violate against its current neighbours, else custom.
 fn rechoose(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling, i: usize) {
     let seg = p.panels[i].segment;
-    let mut options: Vec<(f64, usize)> = Vec::new();
+    // (cost, type index, fit): the acceptable fits, cheapest first.
+    let mut options = Vec::new();
     if let Some(prep) = prep {
         for (ti, t) in prep.types.iter().enumerate() {
-            if prep.fits[seg].bad[ti] <= 1.0 && prep.fits[seg].fits[ti].is_some() {
-                options.push((problem.costs.panel(t.name()) + problem.costs.mold(t.name()), ti));
+            if let Some(fit) = prep.fits[seg].fits[ti].as_ref().filter(|_| prep.fits[seg].bad[ti] <= 1.0) {
+                options.push((problem.costs.own_mold(t.name()), ti, fit));
             }
         }
         options.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     }
     let before = p.panels[i].clone();
-    for (_, ti) in options {
-        let fit = prep.expect("options come from prep").fits[seg].fits[ti].as_ref().expect("checked above");
+    for (_, _, fit) in options {
         p.molds.push(Mold { shape: fit.shape.clone() });
         p.panels[i] = Panel { segment: seg, mold: p.molds.len() - 1, motion: fit.motion };
         if !panel_violates(problem, p, i) {

@@ -23,10 +23,9 @@ mod pcg;
 mod rows;
 mod unknowns;
 
-use crate::math as m;
 use crate::molds::MoldType;
 use crate::problem::Problem;
-use crate::quality::metrics::{evaluate, Evaluation};
+use crate::quality::metrics::{angle_deg, evaluate, Evaluation};
 use crate::solution::Paneling;
 
 use super::Progress;
@@ -59,9 +58,15 @@ pub struct ContinuousSettings {
     pub sliding: bool,
 }
 
+impl ContinuousSettings {
+    /// The defaults, usable in constants.
+    pub const DEFAULT: ContinuousSettings =
+        ContinuousSettings { iterations: 5, rounds: 2, closeness: 0.05, fairness: 1.0, shapes: true, offsets: true, offset_share: 0.9, tangential: true, sliding: true };
+}
+
 impl Default for ContinuousSettings {
     fn default() -> Self {
-        ContinuousSettings { iterations: 5, rounds: 2, closeness: 0.05, fairness: 1.0, shapes: true, offsets: true, offset_share: 0.9, tangential: true, sliding: true }
+        Self::DEFAULT
     }
 }
 
@@ -138,7 +143,7 @@ fn reweight(problem: &Problem, p: &Paneling, samples: &mut [rows::Sample]) -> bo
         let (pi, ni) = p.project(problem, s.i, c);
         let (pj, nj) = p.project(problem, s.j, c);
         let div = (pi - pj).length() / (problem.divergence_limit(s.e, s.k) * 0.9);
-        let kink = m::atan2(ni.cross(nj).length(), ni.dot(nj)).to_degrees() / (0.9 * problem.kink_limit(s.e, s.k));
+        let kink = angle_deg(ni, nj) / (0.9 * problem.kink_limit(s.e, s.k));
         if div > 1.0 {
             s.w_div *= 1.0 + 4.0 * (div - 1.0).min(4.0);
             any = true;

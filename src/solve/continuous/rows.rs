@@ -11,6 +11,7 @@
 
 use glam::DVec3;
 
+use crate::geom::tangents;
 use crate::molds::{MoldType, ParamGrad, MAX_PARAMS};
 use crate::problem::Problem;
 use crate::solution::Paneling;
@@ -147,10 +148,6 @@ fn foot(problem: &Problem, p: &Paneling, i: usize, c: DVec3, grad: bool, turn: b
     Foot { p: q, n, s: n.dot(c - q), g, turn }
 }
 
-pub(super) fn tangents(n: DVec3) -> (DVec3, DVec3) {
-    let t1 = if n.x.abs() < 0.9 { DVec3::X.cross(n) } else { DVec3::Y.cross(n) }.normalize();
-    (t1, n.cross(t1))
-}
 
 /// Builds every row (with Jacobians when `jac`, else residuals only, for trial energies).
 pub(super) fn build(problem: &Problem, p: &Paneling, u: &Unknowns, samples: &[Sample], s: &super::ContinuousSettings, jac: bool) -> Rows {
