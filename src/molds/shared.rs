@@ -12,6 +12,14 @@ use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
 /// Most cost passes (each over all segments).
 const MAX_EVAL: usize = 40;
 
+/// The refit stops at the first accepted step that gains under this share of the cost. Over a
+/// large group the first two or three steps take > 99.9% of the gain and the rest crawl at 1–4%
+/// per pass (measured on the library's 200–400-panel groups): a 3% gain moves the RMS by 1.5%,
+/// which no threshold decision downstream sees (every member is re-registered and re-judged),
+/// while the crawl cost three quarters of the refit stage. Exact data still converge: their
+/// steps gain far more than 3% until the cost is at rounding level.
+const MIN_GAIN: f64 = 0.03;
+
 /// Refits one shape over several segments, each with its own motion, warm-started from
 /// `motions` (one per segment). Returns the shape, the motions, and per segment the weighted RMS
 /// and the maximum distance of its samples to its placed panel. None for `Custom`, an invalid
@@ -101,9 +109,7 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
             let gain = cost - cost2;
             (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
             lambda = (lambda / 3.0).max(1e-15);
-            // A step that gains under 1e-4 of the cost moves the RMS by under 5e-5 of itself:
-            // nothing a threshold decision can see (exact data still converge quadratically).
-            if gain <= 1e-4 * cost {
+            if gain <= MIN_GAIN * cost {
                 break;
             }
         } else {
