@@ -81,7 +81,7 @@ pub(crate) fn lm_fit<K: Kind>(
     l: f64,
     max_eval: usize,
 ) -> (K, Motion, Normal<NFIT>) {
-    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4, give_up: None };
+    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4, give_up: None, stall: 0.0 };
     let ((k, m), ne) = minimize(
         (k, m),
         6 + K::NP,

@@ -162,6 +162,8 @@ pub(crate) struct Config {
     /// only falls, so a trial that is this far off after that many passes is hopeless; a
     /// quarter of the solver's trial registrations would otherwise run to `max_eval`).
     pub give_up: Option<(usize, f64)>,
+    /// Stop after an accepted step that lowered the RMS by at most this share of it (0: never).
+    pub stall: f64,
 }
 
 /// Levenberg–Marquardt: `eval` linearises at a state (normal equations + cost), `apply` adds a
@@ -242,8 +244,12 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
                 lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
                 lambda = lambda.max(1e-15);
                 nu = 2.0;
+                let stalled = cur.rms() - new.rms() <= cfg.stall * cur.rms();
                 x = xn;
                 cur = new;
+                if stalled {
+                    break;
+                }
             }
             _ => {
                 if lambda > 1e12 {
@@ -288,7 +294,7 @@ mod tests {
             ne.add(&[1.0], 1, 0.5 * (p[0] - 2.0), 1.0);
             ne
         };
-        let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None };
+        let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None, stall: 0.0 };
         let (p, _) = minimize([0.0], 1, &cfg, eval, |p, d| Some([(p[0] + d[0]).min(1.0)]), |p, d| (p[0] >= 1.0 && d[0] > 0.0).then_some(0));
         assert_eq!(p[0], 1.0);
     }
@@ -307,7 +313,7 @@ mod tests {
             }
             ne
         };
-        let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None };
+        let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None, stall: 0.0 };
         let (p, ne) = minimize([1.0, 0.0], 2, &cfg, eval, |p, d| Some([p[0] + d[0], p[1] + d[1]]), |_, _| None);
         assert!((p[0] - 2.0).abs() < 1e-9 && (p[1] + 0.7).abs() < 1e-9, "{p:?}");
         assert!(ne.rms() < 1e-9);

@@ -31,6 +31,14 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
 /// above its bound gives up.
 const GIVE_UP_AFTER: usize = 8;
 
+/// A registration stops after an accepted step that lowers the RMS by at most this share of
+/// it. The convergence test alone (the undamped step's promised gain) let a quarter of the
+/// solver's trial registrations crawl to `MAX_EVAL` along near-gauge valleys (a panel sliding
+/// on a nearly rotationally symmetric mold) gaining a fraction of a per cent per pass; the
+/// stop cuts the library's trial passes by a fifth and the tower's solve by a fifth to a
+/// quarter, with every dataset's cost within 1%.
+const STALL: f64 = 1e-3;
+
 /// LM over the motion only; `give_up` as in [`Config::give_up`].
 pub(crate) fn lm_motion<K: Kind>(
     k: &K,
@@ -41,7 +49,7 @@ pub(crate) fn lm_motion<K: Kind>(
     max_eval: usize,
     give_up: Option<(usize, f64)>,
 ) -> (Motion, Normal<6>) {
-    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5, give_up };
+    let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5, give_up, stall: STALL };
     minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| {
         let m2 = step_motion(m, dx, centre);
         k.admissible(&m2, s).then_some(m2)
