@@ -5,7 +5,7 @@ use super::rows::{build, samples};
 use super::unknowns::{Unknowns, NONE};
 use super::ContinuousSettings;
 use crate::analytic;
-use crate::molds::{register, MoldType, Motion, Shape};
+use crate::molds::{register, MoldType, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 use crate::solve::candidates::samples as seg_samples;
