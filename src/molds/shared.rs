@@ -15,9 +15,11 @@ const MAX_EVAL: usize = 40;
 /// The refit stops at the first accepted step that gains under this share of the cost. Over a
 /// large group the first two or three steps take > 99.9% of the gain and the rest crawl at 1–4%
 /// per pass (measured on the library's 200–400-panel groups): a 3% gain moves the RMS by 1.5%,
-/// which no threshold decision downstream sees (every member is re-registered and re-judged),
-/// while the crawl cost three quarters of the refit stage. Exact data still converge: their
-/// steps gain far more than 3% until the cost is at rounding level.
+/// which moved no dataset's cost by more than 0.6% (every member is re-registered and
+/// re-judged), while the crawl cost three quarters of the refit stage. Exact data still
+/// converge (their steps gain far more than 3% until the cost is at rounding level; tested
+/// below). It does cost the 20-segment Fig. 7 strip its tightest depot (README, Known gaps):
+/// small groups are cheap to converge, and a stop that spares them is the next step.
 const MIN_GAIN: f64 = 0.03;
 
 /// Refits one shape over several segments, each with its own motion, warm-started from
