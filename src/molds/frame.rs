@@ -123,6 +123,12 @@ impl LocalFrame {
         self.apply(s)
     }
 
+    /// The same frame carried by the rigid motion `m` (`m.to_world` of its points).
+    pub fn moved(&self, m: &Motion) -> LocalFrame {
+        let r = m.rotation;
+        LocalFrame { origin: m.to_world(self.origin), centroid: m.to_world(self.centroid), d1: r * self.d1, d2: r * self.d2, n: r * self.n, ..*self }
+    }
+
     /// The motion taking the mold frame (`p0`; columns of `mold` = e1, e2, normal, a proper
     /// rotation, mold coordinates) onto this frame.
     pub fn place(&self, p0: DVec3, mold: DMat3) -> Motion {

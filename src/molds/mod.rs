@@ -84,11 +84,11 @@ mod torus;
 pub use fit::{fit_local, fit_local_in_frame};
 pub use frame::{analyze, analyze_points, LocalFrame, Sym};
 pub use motion::Motion;
-pub use register::{register, register_in_frame, register_within};
+pub use register::{register, register_in_frame, register_within, register_within_from};
 pub use shared::refit_shared;
 pub use signature::{
-    local_coeffs, quick_reject, reach_distance, samples_signature, scale_coeffs, signature,
-    signature_distance,
+    aligned_start, local_coeffs, nearest_sym, panel_frame, quick_reject, reach_distance, samples_signature,
+    scale_coeffs, signature, signature_and_frame, signature_distance,
 };
 
 /// Most shape parameters any type has (cubic: 6). [`Shape::dist_param_grad`] returns this many.

@@ -95,6 +95,24 @@ pub fn register_within(shape: &Shape, s: &Samples, init: Option<&Motion>, rms_bo
     with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, None, init, give_up), custom => None)
 }
 
+/// [`register_within`] from the cheapest of several starts (each scored by one cost pass over
+/// the samples; inadmissible ones skipped). None also when no start is admissible.
+pub fn register_within_from(shape: &Shape, s: &Samples, starts: &[Motion], rms_bound: f64) -> Option<Fit> {
+    if !shape.is_valid() {
+        return None;
+    }
+    let give_up = Some((GIVE_UP_AFTER, rms_bound));
+    with_kind!(shape.kind, K => {
+        let k = K::from_params(&shape.params);
+        let best = starts
+            .iter()
+            .filter(|m| k.admissible(m, s))
+            .map(|m| (eval_cost::<K, 1>(&k, m, s).cost, m))
+            .min_by(|a, b| a.0.total_cmp(&b.0))?;
+        register_k(&k, s, None, Some(best.1), give_up)
+    }, custom => None)
+}
+
 /// [`register`] with the segment's frame computed once by the caller ([`super::analyze`]), for
 /// registering many molds onto one segment without a warm start.
 pub fn register_in_frame(shape: &Shape, s: &Samples, frame: &LocalFrame, init: Option<&Motion>) -> Option<Fit> {

@@ -12,15 +12,21 @@ use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
 /// Most cost passes (each over all segments).
 const MAX_EVAL: usize = 40;
 
-/// The refit stops at the first accepted step that gains under this share of the cost. Over a
-/// large group the first two or three steps take > 99.9% of the gain and the rest crawl at 1–4%
-/// per pass (measured on the library's 200–400-panel groups): a 3% gain moves the RMS by 1.5%,
-/// which moved no dataset's cost by more than 0.6% (every member is re-registered and
+/// Over a large group the refit stops at the first accepted step that gains under this share of
+/// the cost. There the first two or three steps take > 99.9% of the gain and the rest crawl at
+/// 1–4% per pass (measured on the library's 200–400-panel groups): a 3% gain moves the RMS by
+/// 1.5%, which moved no dataset's cost by more than 0.6% (every member is re-registered and
 /// re-judged), while the crawl cost three quarters of the refit stage. Exact data still
 /// converge (their steps gain far more than 3% until the cost is at rounding level; tested
-/// below). It does cost the 20-segment Fig. 7 strip its tightest depot (README, Known gaps):
-/// small groups are cheap to converge, and a stop that spares them is the next step.
+/// below).
 const MIN_GAIN: f64 = 0.03;
+
+/// Groups of at most this many segments refit to `SMALL_GAIN` instead: they are cheap to
+/// converge, and on a short strip (the 20-segment Fig. 7 strip) the last percents of the refit
+/// decide whether three molds meet a tight kink (1.22° at a 1.25° threshold converged, only
+/// 1.47° at 1.5° with the 3% stop).
+const SMALL_GROUP: usize = 20;
+const SMALL_GAIN: f64 = 1e-4;
 
 /// Refits one shape over several segments, each with its own motion, warm-started from
 /// `motions` (one per segment). Returns the shape, the motions, and per segment the weighted RMS
@@ -52,6 +58,7 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
     let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
     let mut lambda = 1e-4;
     let mut evals = 1;
+    let min_gain = if segs.len() > SMALL_GROUP { MIN_GAIN } else { SMALL_GAIN };
     while evals < MAX_EVAL && cost > 1e-300 {
         // Schur complement onto the shape block.
         let mut sm = [[0.0; MAX_PARAMS]; MAX_PARAMS];
@@ -111,7 +118,7 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
             let gain = cost - cost2;
             (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
             lambda = (lambda / 3.0).max(1e-15);
-            if gain <= MIN_GAIN * cost {
+            if gain <= min_gain * cost {
                 break;
             }
         } else {

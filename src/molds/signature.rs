@@ -10,9 +10,9 @@
 
 use glam::DVec3;
 
-use super::frame::{analyze, analyze_points, Sym};
+use super::frame::{analyze, analyze_points, LocalFrame, Sym};
 use super::register::centre_and_size;
-use super::{project_world, Fit, Kind, MoldType, Samples, Shape};
+use super::{project_world, Fit, Kind, MoldType, Motion, Samples, Shape};
 
 /// ALGORITHM.md's scaling of raw coefficients `(a..f)` at half size `l`.
 pub fn scale_coeffs(c: &[f64; 6], l: f64) -> [f64; 6] {
@@ -32,17 +32,29 @@ pub fn signature_distance(u: &[f64; 6], v: &[f64; 6]) -> f64 {
     best.sqrt()
 }
 
+/// The placed panel's local frame over the segment, in world coordinates: the samples are
+/// projected onto the panel and the panel points get the same principal-frame cubic height fit
+/// as a segment ([`super::analyze`]). None for `Custom` or degenerate samples.
+pub fn panel_frame(fit: &Fit, s: &Samples) -> Option<LocalFrame> {
+    if fit.shape.kind == MoldType::Custom {
+        return None;
+    }
+    let proj: Vec<DVec3> = s.points.iter().map(|&q| project_world(&fit.shape, &fit.motion, q).0).collect();
+    analyze_points(&proj, Some(s.normals), s.weights)
+}
+
 /// Raw coefficients `(a..f)` (ALGORITHM convention) of the placed panel over the segment, and the
-/// segment's half size L: the samples are projected onto the panel and the panel points get the
-/// same principal-frame cubic height fit as a segment ([`super::analyze`]), so the expansion is
-/// the panel's own, at the segment's centre, in (up to the fit error) the segment's principal
-/// frame. A plane gives zeros.
+/// segment's half size L: those of [`panel_frame`], so the expansion is the panel's own, at the
+/// segment's centre, in (up to the fit error) the segment's principal frame. A plane gives zeros.
 pub fn local_coeffs(fit: &Fit, s: &Samples) -> ([f64; 6], f64) {
+    coeffs_of(fit, s, panel_frame(fit, s).as_ref())
+}
+
+fn coeffs_of(fit: &Fit, s: &Samples, frame: Option<&LocalFrame>) -> ([f64; 6], f64) {
     if fit.shape.kind == MoldType::Custom {
         return analyze(s).map_or(([0.0; 6], centre_and_size(s).1), |f| (f.coeffs(), f.half_size));
     }
-    let proj: Vec<DVec3> = s.points.iter().map(|&q| project_world(&fit.shape, &fit.motion, q).0).collect();
-    match analyze_points(&proj, Some(s.normals), s.weights) {
+    match frame {
         Some(f) if fit.shape.kind != MoldType::Plane => (f.coeffs(), f.half_size),
         Some(f) => ([0.0; 6], f.half_size),
         None => ([0.0; 6], centre_and_size(s).1),
@@ -52,8 +64,37 @@ pub fn local_coeffs(fit: &Fit, s: &Samples) -> ([f64; 6], f64) {
 /// The 6-D signature of a placed panel over its segment: [`scale_coeffs`] of [`local_coeffs`].
 /// |u − u'| ≈ RMS gap in metres between two shapes over this segment's size.
 pub fn signature(fit: &Fit, s: &Samples) -> [f64; 6] {
-    let (c, l) = local_coeffs(fit, s);
-    scale_coeffs(&c, l)
+    signature_and_frame(fit, s).0
+}
+
+/// [`signature`] and the [`panel_frame`] it was read from.
+pub fn signature_and_frame(fit: &Fit, s: &Samples) -> ([f64; 6], Option<LocalFrame>) {
+    let frame = panel_frame(fit, s);
+    let (c, l) = coeffs_of(fit, s, frame.as_ref());
+    (scale_coeffs(&c, l), frame)
+}
+
+/// The symmetry `S` that attains [`signature_distance`]`(u, v)`: `S v` is closest to `u`, so the
+/// frame of `v` seen through `S` ([`LocalFrame::apply`]) matches the frame of `u`.
+pub fn nearest_sym(u: &[f64; 6], v: &[f64; 6]) -> Sym {
+    let mut best = (f64::INFINITY, Sym::IDENTITY);
+    for s in Sym::ALL {
+        let w = s.apply(v);
+        let d: f64 = (0..6).map(|i| (u[i] - w[i]) * (u[i] - w[i])).sum();
+        if d < best.0 {
+            best = (d, s);
+        }
+    }
+    best.1
+}
+
+/// A start for registering a mold onto another segment from the signatures: the mold's panel
+/// frame in mold coordinates (`anchor`, [`LocalFrame::moved`] of the panel frame by the inverse
+/// of the panel's motion) is laid onto the target segment's own-fit panel frame, turned by the
+/// symmetry that matched the signatures. To first order in slope this start is the placement
+/// whose RMS gap the signature distance estimates.
+pub fn aligned_start(anchor: &LocalFrame, sig_mold: &[f64; 6], target: &LocalFrame, sig_target: &[f64; 6]) -> Motion {
+    target.apply(nearest_sym(sig_mold, sig_target)).place(anchor.origin, anchor.rotation())
 }
 
 /// The signature of the segment itself (its samples' cubic height field), without a fit.
@@ -217,5 +258,32 @@ mod tests {
         assert!(reach_distance(&cone, &cq, lq) < 2e-4);
         assert!(reach_distance(&Shape::new(MoldType::Cone, &[70.0]), &cq, lq) > reach_distance(&cone, &cq, lq));
         assert_eq!(reach_distance(&Shape::new(MoldType::Custom, &[]), &cq, lq), f64::INFINITY);
+    }
+
+    /// The aligned start lays a mold's panel onto a segment of a slightly different shape
+    /// (another radius, place, spin and motion) within about the signature distance, where the
+    /// segment's own-fit motion, which places the segment's own cylinder axis, leaves the radius
+    /// difference as an offset.
+    #[test]
+    fn aligned_start_lays_a_mold_onto_a_similar_segment() {
+        let mut rng = Lcg::new(5);
+        let ma = random_motion(&mut rng, 10.0);
+        let a = patch(&Shape::new(MoldType::Cylinder, &[10.0]), DVec3::new(0.0, 0.0, 10.0), 0.3, 2.0, 12, &ma, 0.0, &mut rng);
+        let mb = random_motion(&mut rng, 10.0);
+        let b = patch(&Shape::new(MoldType::Cylinder, &[10.5]), DVec3::new(0.0, 2.0, 10.5), 2.3, 2.0, 12, &mb, 0.0, &mut rng);
+        let (sa, sb) = (a.samples(), b.samples());
+        let fa = fit_local(MoldType::Cylinder, &sa).unwrap();
+        let fb = fit_local(MoldType::Cylinder, &sb).unwrap();
+        let (ua, frame_a) = signature_and_frame(&fa, &sa);
+        let (ub, frame_b) = signature_and_frame(&fb, &sb);
+        let anchor = frame_a.unwrap().moved(&fa.motion.inverse());
+        let start = aligned_start(&anchor, &ua, &frame_b.unwrap(), &ub);
+        let rms = |m: &Motion| {
+            let d: f64 = sb.points.iter().map(|&q| (project_world(&fa.shape, m, q).0 - q).length_squared()).sum();
+            (d / sb.points.len() as f64).sqrt()
+        };
+        let (own, d) = (rms(&fb.motion), signature_distance(&ua, &ub));
+        assert!(rms(&start) < 2.0 * d && rms(&start) < 0.01 * own, "aligned {} vs own-fit motion {own}, distance {d}", rms(&start));
+        assert_eq!(signature_distance(&ua, &nearest_sym(&ua, &ub).apply(&ub)), d);
     }
 }

@@ -7,7 +7,7 @@ use rstar::RTree;
 
 use crate::io::error::Error;
 use crate::molds::frame::Sym;
-use crate::molds::{fit_local, register, register_within, signature, signature_distance, Fit, MoldType, Samples, Shape};
+use crate::molds::{aligned_start, fit_local, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
 use super::accept::{badness, SegmentSites, Tolerance};
@@ -18,6 +18,9 @@ use super::Progress;
 pub struct SegmentFits {
     pub fits: Vec<Option<Fit>>,
     pub sigs: Vec<[f64; 6]>,
+    /// The own-fit panel's local frame (world coordinates) each signature was read from
+    /// ([`crate::molds::panel_frame`]).
+    pub frames: Vec<Option<LocalFrame>>,
     /// badness of each local fit (≤ 1: the type alone can make this panel).
     pub bad: Vec<f64>,
 }
@@ -71,14 +74,17 @@ pub fn local_fits(
             let s = samples(problem, f);
             let mut fits = Vec::with_capacity(types.len());
             let mut sigs = Vec::with_capacity(types.len());
+            let mut frames = Vec::with_capacity(types.len());
             let mut bad = Vec::with_capacity(types.len());
             for &t in types {
                 let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
-                sigs.push(fit.as_ref().map(|x| signature(x, &s)).unwrap_or([f64::INFINITY; 6]));
+                let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
+                sigs.push(sig);
+                frames.push(frame);
                 bad.push(f64::INFINITY);
                 fits.push(fit);
             }
-            SegmentFits { fits, sigs, bad }
+            SegmentFits { fits, sigs, frames, bad }
         }));
     }
     Ok(out)
@@ -128,7 +134,9 @@ pub fn dedup_candidates(fits: &[SegmentFits], ti: usize, merge_radius: f64) -> V
 }
 
 /// Registers `shape` to the segments whose own fit of the same type is within `radius` in
-/// signature space (at most `max_pairs` nearest). Returns every pair that passed the trial
+/// signature space (at most `max_pairs` nearest), each from the better of two starts: the
+/// segment's own-fit motion, and the shape's panel frame (`anchor`, in mold coordinates; see
+/// [`aligned_start`]) laid onto the segment's own-fit panel frame. Returns every pair that passed the trial
 /// registration, with its motion and badness at `tol` (≤ 1: covered): a later solve with
 /// other kink limits re-judges the same motions ([`super::warm`]).
 #[allow(clippy::too_many_arguments)]
@@ -140,6 +148,7 @@ pub fn coverage(
     ti: usize,
     shape: &Shape,
     sig: &[f64; 6],
+    anchor: Option<&LocalFrame>,
     radius: f64,
     max_pairs: usize,
     coarse: &[Coarse],
@@ -149,11 +158,15 @@ pub fn coverage(
     let near = index.near(ti, sig, radius, max_pairs);
     let mut out = Vec::new();
     for (_, f) in near {
-        let init = fits[f].fits[ti].as_ref().map(|x| &x.motion);
+        let mut starts = Vec::with_capacity(2);
+        starts.extend(fits[f].fits[ti].as_ref().map(|x| x.motion));
+        if let (Some(a), Some(t)) = (anchor, fits[f].frames[ti].as_ref()) {
+            starts.push(aligned_start(a, sig, t, &fits[f].sigs[ti]));
+        }
         // A trial on the thinned samples first: hopeless pairs stop here (and the trial itself
         // gives up early once its RMS stays above the bound on its max).
         let bound = 2.0 * tol.share * tol.divergence;
-        let Some(trial) = register_within(shape, &coarse[f].samples(), init, bound) else { continue };
+        let Some(trial) = register_within_from(shape, &coarse[f].samples(), &starts, bound) else { continue };
         if trial.max > bound {
             continue;
         }

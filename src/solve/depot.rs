@@ -3,7 +3,7 @@
 //! group it serves fits more segments), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, signature, Fit, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -213,7 +213,9 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         let n = kept.len();
         let mut covered = vec![false; prep.fits.len()];
         let trial_ok = if settings.strict_trials { settings.share / prep.tol.share } else { 1.0 };
-        let cover = |shape: &Shape, sig: &[f64; 6]| coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, shape, sig, settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, trial_ok);
+        // The kept fit's panel frame in mold coordinates (see `coverage`).
+        let anchor = |f: usize| Some(prep.fits[f].frames[ti]?.moved(&prep.fits[f].fits[ti].as_ref()?.motion.inverse()));
+        let cover = |shape: &Shape, sig: &[f64; 6], anchor: Option<LocalFrame>| coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, shape, sig, anchor.as_ref(), settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, trial_ok);
         let add = |shape: Shape, sig: [f64; 6], covers: Vec<_>, cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
             for (f, _, b) in &covers {
                 covered[*f] |= *b <= 1.0;
@@ -230,7 +232,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 return Err(Error::Cancelled);
             }
             progress.report("register", 0.4 + 0.3 * (ti as f64 + (c * chunk) as f64 / n.max(1) as f64) / prep.types.len() as f64);
-            let covers = crate::par::map(group, |(_, shape, sig)| cover(shape, sig));
+            let covers = crate::par::map(group, |(f, shape, sig)| cover(shape, sig, anchor(*f)));
             for ((_, shape, sig), covers) in group.iter().zip(covers) {
                 add(shape.clone(), *sig, covers, &mut cands, &mut covered);
             }
@@ -240,7 +242,7 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
         for f in 0..prep.fits.len() {
             if !covered[f] && prep.fits[f].bad[ti] <= 1.0 {
                 let fit = prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
-                let covers = cover(&fit.shape, &prep.fits[f].sigs[ti]);
+                let covers = cover(&fit.shape, &prep.fits[f].sigs[ti], anchor(f));
                 add(fit.shape.clone(), prep.fits[f].sigs[ti], covers, &mut cands, &mut covered);
             }
         }
@@ -297,9 +299,10 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         }
         let ti = cands[c].type_index;
         let (s0, m0) = (group[0].0, new_motions[0]);
-        let sig = signature(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
+        let (sig, frame) = signature_and_frame(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
+        let anchor = frame.map(|f| f.moved(&m0.inverse()));
         // A refit serves its group and its neighbourhood: a short registration list suffices.
-        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index, 1.0);
+        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, anchor.as_ref(), settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index, 1.0);
         // The group itself, with the refit's motions, where the wider search missed a member
         // (or found a worse placement).
         for (k, (s, _)) in group.iter().enumerate() {
