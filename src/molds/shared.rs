@@ -21,12 +21,15 @@ const MAX_EVAL: usize = 40;
 /// below).
 const MIN_GAIN: f64 = 0.03;
 
-/// Groups of at most this many segments refit to `SMALL_GAIN` instead: they are cheap to
-/// converge, and on a short strip (the 20-segment Fig. 7 strip) the last percents of the refit
-/// decide whether three molds meet a tight kink (1.22° at a 1.25° threshold converged, only
-/// 1.47° at 1.5° with the 3% stop).
+/// Groups of at most this many segments stop at a 1% gain (`SMALL_GAIN`) instead: they are cheap
+/// to refit further, and on a short strip (the 20-segment Fig. 7 strip) the last percents decide
+/// whether three molds meet a tight kink (1.16° at a 1.25° threshold with the 1% stop, only
+/// 1.47° at 1.5° with the 3% stop). Running them to a 1e-4 gain gained nothing more (1.21°) and
+/// took most small refits to `MAX_EVAL`: their steps gain 0.1–0.5% each along a valley that
+/// the Gauss–Newton model sees as a long way down (a Nielsen-damped LM with the predicted-gain
+/// test of `lm::minimize` crawled the same way: tried).
 const SMALL_GROUP: usize = 20;
-const SMALL_GAIN: f64 = 1e-4;
+const SMALL_GAIN: f64 = 0.01;
 
 /// Refits one shape over several segments, each with its own motion, warm-started from
 /// `motions` (one per segment). Returns the shape, the motions, and per segment the weighted RMS

@@ -19,7 +19,7 @@ use crate::io::project::Project;
 use crate::io::report::Report;
 use crate::io::report_build::build_report;
 use crate::problem::Problem;
-use crate::quality::metrics::{evaluate, MESH_RESOLUTION};
+use crate::quality::metrics::{evaluate, Evaluation, MESH_RESOLUTION};
 use crate::solution::Paneling;
 
 pub use warm::Warm;
@@ -223,16 +223,29 @@ fn schedule(
         let planned = p.cost(problem);
         progress.report("continuous", 0.75 + 0.15 * round as f64 / settings.schedule.len() as f64);
         let repaired = if before > 0 {
-            // Both Gauss–Newton models (with and without the sliding term, see
-            // `ContinuousSettings::sliding`), each then made valid by the guarantee: the cheaper
-            // result wins (each model won on some input; the guarantee is the cheap part).
+            // Candidates, each made valid by the guarantee, the cheapest wins: the round as it
+            // is, and the continuous step with both Gauss–Newton models (with and without the
+            // sliding term, see `ContinuousSettings::sliding`; each won on some input). On a
+            // large layout the continuous step moves only the panels near the violations (see
+            // `repair_zone`), and the round as it is can be the cheapest (the tower, one
+            // violating sample: 2919.7 as it is, 3148.2 and 3153.2 after the zone's step).
+            let zone = if problem.segments.len() > settings.relaxed_max_segments { repair_zone(problem, &p, &ev) } else { vec![true; p.panels.len()] };
             let mut pulled: Option<(f64, Paneling, Paneling)> = None;
-            for sliding in [true, false] {
-                let t = Stopwatch::start();
-                let mut q = p.clone();
-                continuous::optimise(problem, &mut q, &continuous::ContinuousSettings { sliding, ..cont }, progress);
-                let pre = if evaluate(problem, &q).violations <= before { q } else { p.clone() };
-                seconds_add(seconds, "continuous", t.seconds());
+            for model in [None, Some(true), Some(false)] {
+                let pre = match model {
+                    None => p.clone(),
+                    Some(sliding) => {
+                        let t = Stopwatch::start();
+                        let mut q = p.clone();
+                        continuous::optimise_free(problem, &mut q, &continuous::ContinuousSettings { sliding, ..cont }, &zone, progress);
+                        let worse = evaluate(problem, &q).violations > before;
+                        seconds_add(seconds, "continuous", t.seconds());
+                        if worse {
+                            continue;
+                        }
+                        q
+                    }
+                };
                 let t = Stopwatch::start();
                 let mut g = pre.clone();
                 upgrade::guarantee(problem, Some(prep), &mut g);
@@ -242,7 +255,7 @@ fn schedule(
                     pulled = Some((c, pre, g));
                 }
             }
-            let (_, pre, g) = pulled.expect("two models ran");
+            let (_, pre, g) = pulled.expect("the round as it is always runs");
             p = g;
             Some(pre)
         } else {
@@ -292,6 +305,30 @@ const POLISH_NEAR: f64 = 0.85;
 
 /// The polish's continuous step: a few iterations on the panels near their limits.
 const POLISH: continuous::ContinuousSettings = continuous::ContinuousSettings { iterations: 3, ..continuous::ContinuousSettings::DEFAULT };
+
+/// The panels that take part in a violation of `ev` and those within `REPAIR_RINGS` seams of
+/// them: what the continuous repair of a large layout moves. Over the whole layout it cost the
+/// tower 14 s per Gauss–Newton model (1000 panels, one violating sample) and fixed nothing that
+/// the guarantee would not; shared molds with a panel outside the zone keep their shape.
+fn repair_zone(problem: &Problem, p: &Paneling, ev: &Evaluation) -> Vec<bool> {
+    let mut zone = ev.bad_panels.clone();
+    zone.resize(p.panels.len(), false);
+    let mut panel_of = vec![usize::MAX; problem.segments.len()];
+    for (i, q) in p.panels.iter().enumerate() {
+        panel_of[q.segment] = i;
+    }
+    for _ in 0..REPAIR_RINGS {
+        let ring: Vec<usize> = (0..zone.len()).filter(|&i| zone[i]).flat_map(|i| problem.layout.neighbours(p.panels[i].segment)).collect();
+        for j in ring {
+            if let Some(z) = zone.get_mut(panel_of[j]) {
+                *z = true;
+            }
+        }
+    }
+    zone
+}
+
+const REPAIR_RINGS: usize = 2;
 
 /// The panels of `p` that cost more than in `pre` (the guarantee upgraded them).
 fn upgraded(problem: &Problem, pre: &Paneling, p: &Paneling) -> Vec<usize> {

@@ -148,7 +148,6 @@ fn foot(problem: &Problem, p: &Paneling, i: usize, c: DVec3, grad: bool, turn: b
     Foot { p: q, n, s: n.dot(c - q), g, turn }
 }
 
-
 /// Builds every row (with Jacobians when `jac`, else residuals only, for trial energies).
 pub(super) fn build(problem: &Problem, p: &Paneling, u: &Unknowns, samples: &[Sample], s: &super::ContinuousSettings, jac: bool) -> Rows {
     let mut rows = Rows::new(jac);
