@@ -171,11 +171,12 @@ pub fn coverage(
             continue;
         }
         // The trial's own placement, judged on all samples, is kept when it is good enough for
-        // the strictest share it will be judged at (badness ≤ `trial_ok` here); otherwise the
-        // registration on all samples refines it (a trial placement kept at a loose share
+        // the strictest share it will be judged at (badness ≤ `trial_ok` here), or too far off
+        // for a refinement to matter (`REFINE_BELOW`); otherwise the registration on all
+        // samples refines it (a trial placement kept at a loose share
         // would fail the strict one that the full registration passes).
         let b = badness(problem, f, &sites[f], shape, &trial.motion, tol);
-        if b <= trial_ok {
+        if b <= trial_ok || b >= REFINE_BELOW {
             out.push((f, trial.motion, b));
             continue;
         }
@@ -192,6 +193,12 @@ pub fn coverage(
     }
     out
 }
+
+/// A trial placement this far over its limits (badness) is kept as it is, without the
+/// registration on all samples: on `facade` 3 371 of 15 373 refinements started at badness
+/// 2–3 and 36 of them ended covered (none from above 3), while a quarter of the refinements
+/// started at ≥ 2; the costs of the datasets did not move (library glass +0.06%).
+const REFINE_BELOW: f64 = 2.0;
 
 /// Per mold type, the segments' own-fit signatures in an R-tree (each under its 8 square
 /// symmetries, so that a Euclidean ball query answers [`signature_distance`] balls): the pairs a
