@@ -228,7 +228,8 @@ fn schedule(
             // sliding term, see `ContinuousSettings::sliding`; each won on some input). On a
             // large layout the continuous step moves only the panels near the violations (see
             // `repair_zone`), and the round as it is can be the cheapest (the tower, one
-            // violating sample: 2919.7 as it is, 3148.2 and 3153.2 after the zone's step).
+            // violating sample: 2919.7 as it is, 2963.2 and 2969.2 after the 2-ring zone's step,
+            // 3148.2 and 3153.2 after a 4-ring one).
             let zone = if problem.segments.len() > settings.relaxed_max_segments { repair_zone(problem, &p, &ev) } else { vec![true; p.panels.len()] };
             let mut pulled: Option<(f64, Paneling, Paneling)> = None;
             for model in [None, Some(true), Some(false)] {
