@@ -23,13 +23,21 @@ pub fn scale_coeffs(c: &[f64; 6], l: f64) -> [f64; 6] {
 
 /// Minimum over the 8 square symmetries of `|u − S v|`.
 pub fn signature_distance(u: &[f64; 6], v: &[f64; 6]) -> f64 {
-    let mut best = f64::INFINITY;
+    nearest(u, v).0.sqrt()
+}
+
+/// The squared distance `|u − S v|²` and the symmetry `S` of the nearest image (the first one
+/// on a tie).
+fn nearest(u: &[f64; 6], v: &[f64; 6]) -> (f64, Sym) {
+    let mut best = (f64::INFINITY, Sym::IDENTITY);
     for s in Sym::ALL {
         let w = s.apply(v);
         let d: f64 = (0..6).map(|i| (u[i] - w[i]) * (u[i] - w[i])).sum();
-        best = best.min(d);
+        if d < best.0 {
+            best = (d, s);
+        }
     }
-    best.sqrt()
+    best
 }
 
 /// The placed panel's local frame over the segment, in world coordinates: the samples are
@@ -77,15 +85,7 @@ pub fn signature_and_frame(fit: &Fit, s: &Samples) -> ([f64; 6], Option<LocalFra
 /// The symmetry `S` that attains [`signature_distance`]`(u, v)`: `S v` is closest to `u`, so the
 /// frame of `v` seen through `S` ([`LocalFrame::apply`]) matches the frame of `u`.
 pub fn nearest_sym(u: &[f64; 6], v: &[f64; 6]) -> Sym {
-    let mut best = (f64::INFINITY, Sym::IDENTITY);
-    for s in Sym::ALL {
-        let w = s.apply(v);
-        let d: f64 = (0..6).map(|i| (u[i] - w[i]) * (u[i] - w[i])).sum();
-        if d < best.0 {
-            best = (d, s);
-        }
-    }
-    best.1
+    nearest(u, v).1
 }
 
 /// A start for registering a mold onto another segment from the signatures: the mold's panel
