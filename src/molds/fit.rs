@@ -72,7 +72,7 @@ pub(crate) fn step_motion(m: &Motion, dx: &[f64], centre: DVec3) -> Motion {
     m.incremented(DVec3::new(dx[0], dx[1], dx[2]), DVec3::new(dx[3], dx[4], dx[5]), pc)
 }
 
-/// LM over shape and motion from `(k, m)`.
+/// LM over shape and motion from `(k, m)`; `stall` as in [`Config::stall`].
 pub(crate) fn lm_fit<K: Kind>(
     k: K,
     m: Motion,
@@ -80,8 +80,9 @@ pub(crate) fn lm_fit<K: Kind>(
     centre: DVec3,
     l: f64,
     max_eval: usize,
+    stall: f64,
 ) -> (K, Motion, Normal<NFIT>) {
-    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4, give_up: None, stall: 0.0 };
+    let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4, give_up: None, stall };
     let ((k, m), ne) = minimize(
         (k, m),
         6 + K::NP,
@@ -103,20 +104,28 @@ pub(crate) fn lm_fit<K: Kind>(
 /// the three cheapest guesses get a short run, the best of them a full one. None for `Custom`,
 /// for fewer than 3 or collinear samples, or when no guess gives a finite fit.
 pub fn fit_local(kind: MoldType, s: &Samples) -> Option<Fit> {
+    fit_local_with_stall(kind, s, 0.0)
+}
+
+/// [`fit_local`] that stops each LM run after an accepted step lowering the RMS by at most
+/// `stall` of it (0: run to convergence), for callers that need the fit to a share of its RMS
+/// rather than to rounding: some fits crawl along near-degenerate valleys (a cone whose apex
+/// runs off towards a cylinder) to the evaluation cap, gaining a fraction of a per cent a pass.
+pub fn fit_local_with_stall(kind: MoldType, s: &Samples, stall: f64) -> Option<Fit> {
     if kind == MoldType::Custom {
         return None;
     }
     let f = analyze(s)?;
-    with_kind!(kind, K => fit_in_frame::<K>(s, &f), custom => None)
+    with_kind!(kind, K => fit_in_frame::<K>(s, &f, stall), custom => None)
 }
 
 /// [`fit_local`] with the segment's frame computed once by the caller ([`super::analyze`]), for
 /// fitting every type to one segment.
 pub fn fit_local_in_frame(kind: MoldType, s: &Samples, frame: &LocalFrame) -> Option<Fit> {
-    with_kind!(kind, K => fit_in_frame::<K>(s, frame), custom => None)
+    with_kind!(kind, K => fit_in_frame::<K>(s, frame, 0.0), custom => None)
 }
 
-pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> {
+pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame, stall: f64) -> Option<Fit> {
     let mut cands = Vec::with_capacity(12);
     K::fit_candidates(f, &mut cands);
     let mut scored: Vec<(f64, K, Motion)> = cands
@@ -130,7 +139,7 @@ pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> 
     let mut best: Option<(K, Motion, Normal<NFIT>)> = None;
     if scored.len() > 1 {
         for &(_, k, m) in scored.iter().take(3) {
-            let r = lm_fit(k, m, s, c, l, 10);
+            let r = lm_fit(k, m, s, c, l, 10, stall);
             if best.as_ref().is_none_or(|b| r.2.cost < b.2.cost) {
                 best = Some(r);
             }
@@ -139,7 +148,7 @@ pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame) -> Option<Fit> 
         best = Some((k, m, Normal::new()));
     }
     let (k, m, _) = best?;
-    let (k, m, ne) = lm_fit(k, m, s, c, l, 40);
+    let (k, m, ne) = lm_fit(k, m, s, c, l, 40, stall);
     let fit = Fit { shape: k.to_shape(), motion: m, rms: ne.rms(), max: ne.max };
     (fit.rms.is_finite() && k.valid()).then_some(fit)
 }

@@ -81,7 +81,7 @@ mod paraboloid;
 mod plane;
 mod torus;
 
-pub use fit::{fit_local, fit_local_in_frame};
+pub use fit::{fit_local, fit_local_in_frame, fit_local_with_stall};
 pub use frame::{analyze, analyze_points, LocalFrame, Sym};
 pub use motion::Motion;
 pub use register::{register, register_in_frame, register_within, register_within_from};

@@ -106,6 +106,13 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all
 /// its samples (≤ 1 means accepted). The allowances come from `sites` (built at `_tol`'s share).
 pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, _tol: &Tolerance) -> f64 {
+    badness_above(problem, f, sites, shape, motion, f64::INFINITY)
+}
+
+/// [`badness`] for callers that only compare it with `cap`: exact up to `cap`, and some value
+/// above `cap` (the worst ratio seen so far) as soon as one sample exceeds it — most placements
+/// judged by the solver fail at a seam sample, before the interior points are projected.
+pub fn badness_above(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, cap: f64) -> f64 {
     let mut worst: f64 = 0.0;
     for s in &sites.samples {
         let (p, n) = project_world(shape, motion, s.point);
@@ -116,7 +123,7 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
             let ang = m::atan2(n.cross(s.normal).length(), n.dot(s.normal));
             worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
         }
-        if worst > 1e6 {
+        if worst > cap.min(1e6) {
             return worst;
         }
     }
@@ -124,6 +131,9 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
     for &q in &seg.points[..seg.interior] {
         let (p, _) = project_world(shape, motion, q);
         worst = worst.max((p - q).length() / sites.deviation_allow);
+        if worst > cap {
+            return worst;
+        }
     }
     worst
 }

@@ -7,10 +7,10 @@ use rstar::RTree;
 
 use crate::io::error::Error;
 use crate::molds::frame::Sym;
-use crate::molds::{aligned_start, fit_local, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
+use crate::molds::{aligned_start, fit_local_with_stall, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
-use super::accept::{badness, SegmentSites, Tolerance};
+use super::accept::{badness, badness_above, SegmentSites, Tolerance};
 use super::Progress;
 
 /// The local fits of one segment, one per enabled type (None where a fit failed).
@@ -53,6 +53,12 @@ impl Coarse {
     }
 }
 
+/// The solver's local fits stop once a pass gains under 0.1% of the RMS (as its registrations
+/// do): run to convergence, cone and torus fits took 67 passes each on `library` (36–40 for
+/// the other types) and the fit stage 2.34 s there (1.62 s on `tower`); with the stop 1.11 s
+/// (0.68 s), and the datasets' costs moved by −1.0% to +0.8%.
+const FIT_STALL: f64 = 1e-3;
+
 /// Fits every type in `types` to every segment.
 pub fn local_fits(
     problem: &Problem,
@@ -77,7 +83,7 @@ pub fn local_fits(
             let mut frames = Vec::with_capacity(types.len());
             let mut bad = Vec::with_capacity(types.len());
             for &t in types {
-                let fit = fit_local(t, &s).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+                let fit = fit_local_with_stall(t, &s, FIT_STALL).filter(|x| x.shape.is_valid() && x.rms.is_finite());
                 let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
                 sigs.push(sig);
                 frames.push(frame);
@@ -164,10 +170,13 @@ pub fn coverage(
             starts.push(aligned_start(a, sig, t, &fits[f].sigs[ti]));
         }
         // A trial on the thinned samples first: hopeless pairs stop here (and the trial itself
-        // gives up early once its RMS stays above the bound on its max).
-        let bound = 2.0 * tol.share * tol.divergence;
-        let Some(trial) = register_within_from(shape, &coarse[f].samples(), &starts, bound) else { continue };
-        if trial.max > bound {
+        // gives up early once its RMS stays above twice the divergence allowance). A trial
+        // whose worst sample is off by more than the allowance itself (`share · δ` at a seam
+        // sample) is dropped too: on `facade` 10 930 of 25 232 trials that ended within twice
+        // the allowance ended beyond it, and 8 of them would have been covered after all.
+        let allowance = tol.share * tol.divergence;
+        let Some(trial) = register_within_from(shape, &coarse[f].samples(), &starts, 2.0 * allowance) else { continue };
+        if trial.max > allowance {
             continue;
         }
         // The trial's own placement, judged on all samples, is kept when it is good enough for
@@ -175,7 +184,7 @@ pub fn coverage(
         // for a refinement to matter (`REFINE_BELOW`); otherwise the registration on all
         // samples refines it (a trial placement kept at a loose share
         // would fail the strict one that the full registration passes).
-        let b = badness(problem, f, &sites[f], shape, &trial.motion, tol);
+        let b = badness_above(problem, f, &sites[f], shape, &trial.motion, REFINE_BELOW);
         if b <= trial_ok || b >= REFINE_BELOW {
             out.push((f, trial.motion, b));
             continue;
@@ -185,7 +194,7 @@ pub fn coverage(
         let s = samples(problem, f);
         match register(shape, &s, Some(&trial.motion)) {
             Some(r) => {
-                let br = badness(problem, f, &sites[f], shape, &r.motion, tol);
+                let br = badness_above(problem, f, &sites[f], shape, &r.motion, b);
                 out.push(if br <= b { (f, r.motion, br) } else { (f, trial.motion, b) });
             }
             None => out.push((f, trial.motion, b)),

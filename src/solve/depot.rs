@@ -188,7 +188,7 @@ fn judged(problem: &Problem, prep: &Prepared, c: &Candidate) -> Option<Candidate
         .covers
         .iter()
         .filter_map(|(f, m, _)| {
-            let b = super::accept::badness(problem, *f, &prep.sites[*f], &c.shape, m, &prep.tol);
+            let b = super::accept::badness_above(problem, *f, &prep.sites[*f], &c.shape, m, 1.0);
             (b <= 1.0).then_some((*f, *m, b))
         })
         .collect();
@@ -306,7 +306,7 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         // The group itself, with the refit's motions, where the wider search missed a member
         // (or found a worse placement).
         for (k, (s, _)) in group.iter().enumerate() {
-            let b = super::accept::badness(problem, *s, &prep.sites[*s], &shape, &new_motions[k], &prep.tol);
+            let b = super::accept::badness_above(problem, *s, &prep.sites[*s], &shape, &new_motions[k], 1.0);
             match covers.iter_mut().find(|(f, _, _)| f == s) {
                 Some(c) if c.2 > 1.0 && b <= 1.0 => *c = (*s, new_motions[k], b),
                 Some(_) => {}
