@@ -78,70 +78,93 @@ impl<const M: usize> Normal<M> {
 /// `a[..n][..n]` read). Jacobi scaling makes the diagonal 1; a pivot that falls below 1e-12 marks
 /// a (numerically) dependent variable, which gets 0, as does a variable with zero diagonal.
 pub(crate) fn solve_sym<const M: usize>(a: &[[f64; M]; M], b: &[f64; M], n: usize, lambda: f64) -> [f64; M] {
-    let mut dmax: f64 = 0.0;
-    for i in 0..n {
-        dmax = dmax.max(a[i][i]);
-    }
-    let mut s = [0.0; M];
-    for i in 0..n {
-        if a[i][i] > 1e-30 * dmax && a[i][i].is_finite() {
-            s[i] = 1.0 / a[i][i].sqrt();
+    SymFactor::new(a, n, lambda).solve(b)
+}
+
+/// The factorisation behind [`solve_sym`], for solving several right-hand sides with one
+/// matrix (the shared refit's per-segment blocks: the gradient and one column per shape
+/// parameter).
+pub(crate) struct SymFactor<const M: usize> {
+    n: usize,
+    /// Jacobi scaling (0 for a variable with zero diagonal).
+    s: [f64; M],
+    /// Lower Cholesky factor of the scaled, damped matrix.
+    l: [[f64; M]; M],
+    /// Variables with a pivot above 1e-12.
+    live: [bool; M],
+}
+
+impl<const M: usize> SymFactor<M> {
+    pub fn new(a: &[[f64; M]; M], n: usize, lambda: f64) -> Self {
+        let mut dmax: f64 = 0.0;
+        for i in 0..n {
+            dmax = dmax.max(a[i][i]);
         }
-    }
-    // Lower Cholesky factor of the scaled, damped matrix.
-    let mut l = [[0.0; M]; M];
-    let mut live = [false; M];
-    for j in 0..n {
-        if s[j] == 0.0 {
-            continue;
+        let mut s = [0.0; M];
+        for i in 0..n {
+            if a[i][i] > 1e-30 * dmax && a[i][i].is_finite() {
+                s[i] = 1.0 / a[i][i].sqrt();
+            }
         }
-        let mut d = 1.0 + lambda;
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 1e-12) {
-            continue;
-        }
-        let dj = d.sqrt();
-        l[j][j] = dj;
-        live[j] = true;
-        for i in j + 1..n {
-            if s[i] == 0.0 {
+        let mut l = [[0.0; M]; M];
+        let mut live = [false; M];
+        for j in 0..n {
+            if s[j] == 0.0 {
                 continue;
             }
-            let mut t = a[j][i] * s[i] * s[j];
+            let mut d = 1.0 + lambda;
             for k in 0..j {
-                t -= l[i][k] * l[j][k];
+                d -= l[j][k] * l[j][k];
             }
-            l[i][j] = t / dj;
+            if !(d > 1e-12) {
+                continue;
+            }
+            let dj = d.sqrt();
+            l[j][j] = dj;
+            live[j] = true;
+            for i in j + 1..n {
+                if s[i] == 0.0 {
+                    continue;
+                }
+                let mut t = a[j][i] * s[i] * s[j];
+                for k in 0..j {
+                    t -= l[i][k] * l[j][k];
+                }
+                l[i][j] = t / dj;
+            }
         }
+        SymFactor { n, s, l, live }
     }
-    let mut y = [0.0; M];
-    for j in 0..n {
-        if !live[j] {
-            continue;
+
+    pub fn solve(&self, b: &[f64; M]) -> [f64; M] {
+        let (n, s, l, live) = (self.n, &self.s, &self.l, &self.live);
+        let mut y = [0.0; M];
+        for j in 0..n {
+            if !live[j] {
+                continue;
+            }
+            let mut t = b[j] * s[j];
+            for k in 0..j {
+                t -= l[j][k] * y[k];
+            }
+            y[j] = t / l[j][j];
         }
-        let mut t = b[j] * s[j];
-        for k in 0..j {
-            t -= l[j][k] * y[k];
+        let mut x = [0.0; M];
+        for j in (0..n).rev() {
+            if !live[j] {
+                continue;
+            }
+            let mut t = y[j];
+            for k in j + 1..n {
+                t -= l[k][j] * x[k];
+            }
+            x[j] = t / l[j][j];
         }
-        y[j] = t / l[j][j];
+        for j in 0..n {
+            x[j] *= s[j];
+        }
+        x
     }
-    let mut x = [0.0; M];
-    for j in (0..n).rev() {
-        if !live[j] {
-            continue;
-        }
-        let mut t = y[j];
-        for k in j + 1..n {
-            t -= l[k][j] * x[k];
-        }
-        x[j] = t / l[j][j];
-    }
-    for j in 0..n {
-        x[j] *= s[j];
-    }
-    x
 }
 
 /// Damping of the convergence test's Gauss–Newton step (see [`minimize`]).

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::fit::{eval_fit, step_motion, NFIT};
-use super::lm::{solve_sym, Normal};
+use super::lm::{solve_sym, Normal, SymFactor};
 use super::register::centre_and_size;
 use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
 
@@ -75,11 +75,12 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<
                 a[i][i..6].copy_from_slice(&ne.a[i][i..6]);
             }
             let g: [f64; 6] = ne.g[..6].try_into().unwrap();
-            let ag = solve_sym(&a, &g, 6, lambda);
+            let block = SymFactor::new(&a, 6, lambda);
+            let ag = block.solve(&g);
             let mut ab = [[0.0; 6]; MAX_PARAMS];
             for j in 0..np {
                 let col: [f64; 6] = std::array::from_fn(|i| ne.a[i][6 + j]);
-                ab[j] = solve_sym(&a, &col, 6, lambda);
+                ab[j] = block.solve(&col);
             }
             for i in 0..np {
                 rhs[i] += -ne.g[6 + i] + (0..6).map(|r| ne.a[r][6 + i] * ag[r]).sum::<f64>();
