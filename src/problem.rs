@@ -343,11 +343,52 @@ impl Problem {
         }
     }
 
+    /// Moves the global kink threshold (a kink slider): nothing else a problem holds depends
+    /// on it (the per-sample limits of an importance come from its own kink range), so this
+    /// equals [`Problem::from_project`] at `kink_deg` without sampling F again.
+    pub fn set_kink_deg(&mut self, kink_deg: f64) -> Result<(), Error> {
+        check_threshold("kink_deg", kink_deg)?;
+        self.thresholds.kink_deg = kink_deg;
+        Ok(())
+    }
+
     /// The kink limit (degrees) at sample `k` of edge `e`.
     pub fn kink_limit(&self, e: usize, k: usize) -> f64 {
         match &self.kink_limits {
             Some(l) => l[e][k],
             None => self.thresholds.kink_deg,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A kink move on a built problem equals building the problem at the new kink, with and
+    /// without importance.
+    #[test]
+    fn set_kink_deg_equals_a_new_problem() {
+        let plain = crate::datasets::generate("facade").expect("facade dataset").to_project();
+        let n = plain.layout.vertices.len();
+        let ramp = Project { importance_values: Some((0..n).map(|i| i as f64 / n as f64).collect()), ..plain.clone() };
+        for mut p in [plain, ramp] {
+            let mut moved = Problem::from_project(&p).unwrap();
+            moved.set_kink_deg(2.5).unwrap();
+            p.thresholds.kink_deg = 2.5;
+            let fresh = Problem::from_project(&p).unwrap();
+            assert_eq!(moved.thresholds.kink_deg, fresh.thresholds.kink_deg);
+            for e in 0..fresh.edges.len() {
+                assert_eq!(moved.edges[e].curve_points, fresh.edges[e].curve_points);
+                for k in 0..fresh.edges[e].curve_points.len() {
+                    assert_eq!(moved.kink_limit(e, k), fresh.kink_limit(e, k));
+                }
+            }
+            for (a, b) in moved.segments.iter().zip(&fresh.segments) {
+                assert_eq!((&a.points, &a.normals), (&b.points, &b.normals));
+            }
+            assert_eq!(moved.kink_limits.is_some(), p.importance_values.is_some());
+            assert!(moved.set_kink_deg(f64::NAN).is_err() && moved.set_kink_deg(0.0).is_err());
         }
     }
 }

@@ -74,6 +74,9 @@ pub struct Session {
     solved: Option<(Project, Solution)>,
     /// The last solve's state for a warm re-solve.
     warm: Option<api::Warm>,
+    /// The last solve's problem (F sampled along the layout), keyed by its project at kink 1°:
+    /// a kink slider move re-uses it ([`Problem::set_kink_deg`]) instead of sampling again.
+    problem: Option<(Project, Problem)>,
 }
 
 fn err(msg: impl std::fmt::Display) -> JsError {
@@ -100,7 +103,7 @@ impl Session {
     #[wasm_bindgen(constructor)]
     pub fn new() -> Session {
         Session { project: None, name: String::new(), source: String::new(), message: String::new(),
-            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None }
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None, problem: None }
     }
 
     /// Loads a built-in example: `facade`, `tower`, `library`, or `gridN`, the generated
@@ -157,9 +160,13 @@ impl Session {
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
         let mut cold = None;
         let state = if warm { &mut self.warm } else { &mut cold };
-        let (problem, sol) = solve_project(&p, &mut pr, state)?;
+        let clock = Stopwatch::start();
+        let opts = api::Options::from_project(&p).map_err(err)?;
+        api::Progress::report(&mut pr, "load", 0.0);
+        let problem = problem_for(&mut self.problem, &p)?;
+        let sol = solve_problem(problem, &opts, &mut pr, state, clock)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
-        let g = geometry::build(&p, &problem, &sol);
+        let g = geometry::build(&p, problem, &sol);
         let out = Object::new();
         // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
         // and a slim JSON copy without the per-sample seam points for the UI.
@@ -288,9 +295,28 @@ fn solve_project(p: &Project, progress: &mut dyn api::Progress, warm: &mut Optio
     let opts = api::Options::from_project(p).map_err(err)?;
     progress.report("load", 0.0);
     let problem = Problem::from_project(p).map_err(err)?;
-    let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
-    let sol = api::solve_problem_warm(&problem, &opts, progress, clock, seconds, warm).map_err(err)?;
+    let sol = solve_problem(&problem, &opts, progress, warm, clock)?;
     Ok((problem, sol))
+}
+
+/// Solves a built problem; `clock` started before the problem was built (its `load` stage).
+fn solve_problem(problem: &Problem, opts: &api::Options, progress: &mut dyn api::Progress, warm: &mut Option<api::Warm>, clock: Stopwatch) -> Result<Solution, JsError> {
+    let seconds = BTreeMap::from([("load".to_string(), clock.seconds())]);
+    api::solve_problem_warm(problem, opts, progress, clock, seconds, warm).map_err(err)
+}
+
+/// The problem of project `p`: the cached one moved to `p`'s kink threshold when only that
+/// differs (a kink slider move), otherwise built anew and cached.
+fn problem_for<'a>(cache: &'a mut Option<(Project, Problem)>, p: &Project) -> Result<&'a Problem, JsError> {
+    let key = Project { thresholds: crate::io::project::Thresholds { kink_deg: 1.0, ..p.thresholds }, ..p.clone() };
+    match cache {
+        Some((k, problem)) if *k == key => problem.set_kink_deg(p.thresholds.kink_deg).map_err(err)?,
+        _ => {
+            *cache = None;
+            *cache = Some((key, Problem::from_project(p).map_err(err)?));
+        }
+    }
+    Ok(&cache.as_ref().expect("set above").1)
 }
 
 impl Session {
@@ -302,6 +328,7 @@ impl Session {
         self.files = (files.0.into(), files.1.into());
         self.solved = None;
         self.warm = None;
+        self.problem = None;
     }
 
     fn summary(&self) -> String {

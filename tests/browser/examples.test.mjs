@@ -65,6 +65,9 @@ for (const backend of BACKENDS) {
         for (const k of ['summary', 'total_cost', 'all_custom_cost', 'savings', 'valid']) assert.ok(k in r.summary, `summary has ${k}`);
         assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done');
         const rep = await page.evaluate(() => window.paneling.report());
+        const workerMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
+        console.log(`# ${backend} ${name}: the worker's solve ${(workerMs / 1000).toFixed(2)} s, of which the solver's stages ${rep.seconds.total.toFixed(2)} s ` +
+          `(${Object.entries(rep.seconds).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ')})`);
         assert.equal(rep.format, 'paneling-report');
         assert.equal(rep.panels.length, input.layout_faces);
         assert.equal(rep.total_cost, r.summary.total_cost);
@@ -76,6 +79,15 @@ for (const backend of BACKENDS) {
         await page.screenshot({ path: `${ARTIFACTS}/${backend}-${name}-page.png` });
 
         if (name === EXAMPLES[0]) {
+          // A kink slider change re-solves warm (the worker keeps the fits and registrations):
+          // the time issue 7 sets a target for (≤ 1 s on facade).
+          const w = await observedSolve(page, { kink_deg: 1.5 });
+          const warmMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
+          const warmRep = await page.evaluate(() => window.paneling.report().seconds.total);
+          console.log(`# ${backend} ${name}: warm re-solve at kink 1.5° in ${(warmMs / 1000).toFixed(2)} s in the worker (the solver's stages ${warmRep.toFixed(2)} s), ` +
+            `${(w.ms / 1000).toFixed(2)} s to the result on screen, cost ${w.summary.total_cost.toFixed(1)}, valid ${w.summary.valid}`);
+          assert.ok(w.during <= 100, `a ${w.during} ms long task during the warm re-solve`);
+          assert.ok(w.summary.valid, 'the warm re-solve is valid');
           // Cancel a real solve once it has reported progress: the previous result stays.
           const c = await page.evaluate(async () => {
             const before = window.paneling.report().total_cost;
