@@ -124,7 +124,8 @@ impl Prepared {
 }
 
 /// Runs the depot search for each prepared threshold share (candidates are generated and
-/// registered once, at `wide`'s share, and re-judged for each round) and returns one paneling
+/// registered once, at `settings.candidate_share`, and re-judged for each round; `preps[0]`
+/// is the strict one) and returns one paneling
 /// per share (before the continuous and guarantee steps). Adds the seconds spent registering
 /// candidates (`register`), in the discrete cover (`discrete`) and in shared refits with their
 /// registrations (`refit`) to `seconds`.
@@ -137,7 +138,6 @@ impl Prepared {
 pub fn search(
     problem: &Problem,
     preps: &[&Prepared],
-    wide: &Prepared,
     settings: &DepotSettings,
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
@@ -147,6 +147,17 @@ pub fn search(
     let warm = !registered.is_empty();
     if !warm {
         let t = Stopwatch::start();
+        // The fits judged at the candidate share: one of the rounds', or made here (a warm
+        // re-solve does not need them).
+        let owned;
+        let wide = match preps.iter().find(|p| p.tol.share == settings.candidate_share) {
+            Some(w) => *w,
+            None => {
+                let Some(strict) = preps.first() else { return Ok(Vec::new()) };
+                owned = strict.with_share(problem, settings.candidate_share.max(settings.share));
+                &owned
+            }
+        };
         *registered = candidates(problem, wide, settings, progress)?;
         add("register", t);
     }

@@ -205,16 +205,7 @@ fn schedule(
         .map(|s| prep.with_share(problem, *s))
         .collect();
     let preps: Vec<&depot::Prepared> = std::iter::once(prep).chain(relaxed.iter()).collect();
-    let wide = relaxed.iter().find(|p| p.tol.share == settings.candidate_share);
-    let owned;
-    let wide = match wide {
-        Some(w) => w,
-        None => {
-            owned = prep.with_share(problem, settings.candidate_share.max(settings.share));
-            &owned
-        }
-    };
-    let panelings = depot::search(problem, &preps, wide, settings, progress, seconds, registered)?;
+    let panelings = depot::search(problem, &preps, settings, progress, seconds, registered)?;
     let mut best: Option<(f64, Paneling)> = None;
     let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {

@@ -83,8 +83,9 @@ for (const backend of BACKENDS) {
           // the time issue 7 sets a target for (≤ 1 s on facade).
           const w = await observedSolve(page, { kink_deg: 1.5 });
           const warmMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
-          const warmRep = await page.evaluate(() => window.paneling.report().seconds.total);
-          console.log(`# ${backend} ${name}: warm re-solve at kink 1.5° in ${(warmMs / 1000).toFixed(2)} s in the worker (the solver's stages ${warmRep.toFixed(2)} s), ` +
+          const warmSec = await page.evaluate(() => window.paneling.report().seconds);
+          const stages = Object.entries(warmSec).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
+          console.log(`# ${backend} ${name}: warm re-solve at kink 1.5° in ${(warmMs / 1000).toFixed(2)} s in the worker (the solver's stages ${warmSec.total.toFixed(2)} s: ${stages}), ` +
             `${(w.ms / 1000).toFixed(2)} s to the result on screen, cost ${w.summary.total_cost.toFixed(1)}, valid ${w.summary.valid}`);
           assert.ok(w.during <= 100, `a ${w.during} ms long task during the warm re-solve`);
           assert.ok(w.summary.valid, 'the warm re-solve is valid');
