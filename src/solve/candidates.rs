@@ -241,11 +241,30 @@ impl SigIndex {
 
     /// Segments whose type-`ti` signature is within `radius` of `sig` (signature distance),
     /// nearest first (ties by segment), at most `max` of them.
+    ///
+    /// Walks the tree nearest first and stops once `max` segments are in hand and the walk has
+    /// passed the distance of the last of them (ties included): a ball query over all of
+    /// `radius` returned every segment of a large, self-similar layout (thousands on 10 000
+    /// panels) only to keep `max`, and was half of that solve's time.
     pub fn near(&self, ti: usize, sig: &[f64; 6], radius: f64, max: usize) -> Vec<(f64, usize)> {
+        if max == 0 {
+            return Vec::new();
+        }
+        let r2 = radius * radius;
         let mut best: Vec<(f64, usize)> = Vec::new();
-        for g in self.trees[ti].locate_within_distance(*sig, radius * radius) {
+        let mut seen = std::collections::HashSet::new();
+        // Squared distance of the `max`-th distinct segment met (the walk meets each segment
+        // first at its nearest symmetric image).
+        let mut last: Option<f64> = None;
+        for (g, d2) in self.trees[ti].nearest_neighbor_iter_with_distance_2(*sig) {
+            if d2 > r2 || last.is_some_and(|l| d2 > l * (1.0 + 1e-9)) {
+                break;
+            }
             let d = (0..6).map(|i| (g.geom()[i] - sig[i]).powi(2)).sum::<f64>().sqrt();
             best.push((d, g.data));
+            if seen.insert(g.data) && seen.len() == max {
+                last = Some(d2);
+            }
         }
         // One entry per segment: its nearest symmetric image.
         best.sort_by(|a, b| a.1.cmp(&b.1).then(a.0.total_cmp(&b.0)));
@@ -253,5 +272,51 @@ impl SigIndex {
         best.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         best.truncate(max);
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `near` against a scan of every segment's 8 symmetric images, on a layout with many
+    /// repeated signatures (ties at the cut) and a few far ones.
+    #[test]
+    fn sig_index_near_equals_a_scan() {
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let distinct: Vec<[f64; 6]> = (0..40).map(|_| std::array::from_fn(|_| rnd() - 0.5)).collect();
+        let fits: Vec<SegmentFits> = (0..400)
+            .map(|k| {
+                let sig = if k % 3 == 0 { std::array::from_fn(|_| 4.0 * rnd()) } else { distinct[k % 40] };
+                SegmentFits { fits: vec![None], sigs: vec![sig], frames: vec![None], bad: vec![1.0] }
+            })
+            .collect();
+        let index = SigIndex::build(&fits, 1);
+        for q in 0..60 {
+            let sig = if q % 2 == 0 { distinct[q % 40] } else { std::array::from_fn(|_| rnd() - 0.5) };
+            for (radius, max) in [(0.3, 5), (1.0, 37), (2.0, 150), (10.0, 1000), (0.0, 3)] {
+                let mut scan: Vec<(f64, usize)> = fits
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(f, sf)| {
+                        let d = Sym::ALL
+                            .into_iter()
+                            .map(|s| {
+                                let p = s.apply(&sf.sigs[0]);
+                                (0..6).map(|i| (p[i] - sig[i]).powi(2)).sum::<f64>()
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        (d <= radius * radius).then(|| (d.sqrt(), f))
+                    })
+                    .collect();
+                scan.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                scan.truncate(max);
+                assert_eq!(index.near(0, &sig, radius, max), scan, "query {q}, radius {radius}, max {max}");
+            }
+        }
     }
 }
