@@ -160,11 +160,7 @@ impl Session {
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
         let mut cold = None;
         let state = if warm { &mut self.warm } else { &mut cold };
-        let clock = Stopwatch::start();
-        let opts = api::Options::from_project(&p).map_err(err)?;
-        api::Progress::report(&mut pr, "load", 0.0);
-        let problem = problem_for(&mut self.problem, &p)?;
-        let sol = solve_problem(problem, &opts, &mut pr, state, clock)?;
+        let (problem, sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
         let g = geometry::build(&p, problem, &sol);
         let out = Object::new();
@@ -202,7 +198,7 @@ impl Session {
             api::Progress::report(&mut pr, &format!("compare: {}", compare::label(m)), at);
             if m == "solver" {
                 if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-                    let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
+                    let (_, sol) = solve_project(&mut self.problem, &p, &mut Quiet, &mut None)?;
                     self.solved = Some((p.clone(), sol));
                 }
                 let (_, sol) = self.solved.as_ref().expect("solved above");
@@ -245,7 +241,7 @@ impl Session {
         // The page may show a solution another worker found (a sweep point): solve it here too
         // (the solver is deterministic for a project and seed).
         if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
-            let (_, sol) = solve_project(&p, &mut Quiet, &mut None)?;
+            let (_, sol) = solve_project(&mut self.problem, &p, &mut Quiet, &mut None)?;
             self.solved = Some((p, sol));
         }
         let (_, sol) = self.solved.as_ref().expect("solved above");
@@ -288,14 +284,20 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     Ok(())
 }
 
-/// Builds the problem once and solves it (warm-started from `warm` where it fits), keeping
-/// the problem for the render geometry.
-fn solve_project(p: &Project, progress: &mut dyn api::Progress, warm: &mut Option<api::Warm>) -> Result<(Problem, Solution), JsError> {
+/// Solves project `p` on the session's problem (`problem_for`: built once per input, moved to
+/// a new kink threshold) warm-started from `warm` where it fits; the problem comes back for the
+/// render geometry. Every path that solves (solve, compare, export) goes through here.
+fn solve_project<'a>(
+    cache: &'a mut Option<(Project, Problem)>,
+    p: &Project,
+    progress: &mut dyn api::Progress,
+    warm: &mut Option<api::Warm>,
+) -> Result<(&'a Problem, Solution), JsError> {
     let clock = Stopwatch::start();
     let opts = api::Options::from_project(p).map_err(err)?;
     progress.report("load", 0.0);
-    let problem = Problem::from_project(p).map_err(err)?;
-    let sol = solve_problem(&problem, &opts, progress, warm, clock)?;
+    let problem = problem_for(cache, p)?;
+    let sol = solve_problem(problem, &opts, progress, warm, clock)?;
     Ok((problem, sol))
 }
 
