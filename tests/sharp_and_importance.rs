@@ -1,7 +1,7 @@
 //! Sharp feature lines and adaptive quality: detection finds the tower's marked crease,
 //! sharp seams are exempt from the kink threshold, importance sets per-sample limits, an
 //! occluder lowers importance behind it, and solves with adaptive limits meet them (on a small
-//! wavy freeform, 48 panels, so each solve takes seconds).
+//! wavy freeform, 48 panels, so each solve takes seconds; and once on `library` with its path 1).
 
 use glam::DVec3;
 use paneling::analytic::grid_project;
@@ -197,4 +197,21 @@ fn a_tighter_divergence_and_deviation_where_importance_is_1_are_met_there() {
     let mut tampered = r.clone();
     tampered.seams[0].divergence_limit_mm.as_mut().unwrap()[0] += 1.0;
     assert!(!check(&pr, &tampered).problems.is_empty());
+}
+
+/// The issue's own case: `library` with the importance from its path 1 (kink 1°–6°) against a
+/// global 1° run. Path 1 sees part of the southern facade from every eye point, so the claim
+/// is tested where importance really is 1, not only on explicit values.
+#[test]
+fn library_path_1_keeps_1_degree_where_importance_is_1_and_costs_less_than_global_1_degree() {
+    let d = paneling::datasets::generate("library").expect("library");
+    let (_, global) = solved(&d.to_project());
+    let (pr, r) = solved(&d.to_project_with_path(0).expect("path 1"));
+    assert!(r.valid && global.valid);
+    let imp = pr.importance.clone().unwrap();
+    let important = where_important(&pr, &r, &imp);
+    assert!(important.len() > 500, "{} samples of importance 1", important.len());
+    let worst = important.iter().map(|x| x.1).fold(0.0, f64::max);
+    assert!(worst <= 1.0 + 1e-6, "kink {worst}° where importance is 1");
+    assert!(r.total_cost < global.total_cost, "path 1 {} vs global 1° {}", r.total_cost, global.total_cost);
 }

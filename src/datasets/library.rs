@@ -18,8 +18,10 @@
 //! all points are mapped by the same smooth function, so layout vertices are F
 //! vertices and lie exactly on F (about 86 000 triangles, 72 per hexagon).
 //!
-//! Two access paths run on the ground 18–24 m off the footprint: path 1 along the southern long
-//! side, path 2 around the eastern end and along the northern side. Metal costs, kink 1°,
+//! Two access paths run on the ground 18–24 m off the footprint: path 1 along the middle of the
+//! southern long side (polar angles 1.3π–1.7π, short enough that the facade facing it is seen
+//! from every one of its eye points: importance 1 there), path 2 around the eastern end and along
+//! the northern side (no point sees all of it: importance at most 0.78). Metal costs, kink 1°,
 //! divergence 6 mm, deviation 50 mm.
 
 use super::Dataset;
@@ -257,7 +259,7 @@ pub fn generate() -> Dataset {
         name: "library",
         surface,
         layout,
-        paths: vec![path(1.15 * PI, 1.85 * PI), path(-0.2 * PI, 0.6 * PI)],
+        paths: vec![path(1.3 * PI, 1.7 * PI), path(-0.2 * PI, 0.6 * PI)],
         kink_deg: 1.0,
         divergence_mm: 6.0,
         deviation_mm: 50.0,
