@@ -23,6 +23,10 @@ pub struct SegmentSamples {
     pub points: Vec<DVec3>,
     pub normals: Vec<DVec3>,
     pub interior: usize,
+    /// Distance of each interior point to F's triangles (the interior points are lifted onto
+    /// the smooth surface): with it, `|p − q| + off_f[j]` bounds a panel point's deviation
+    /// without a search of F.
+    pub off_f: Vec<f64>,
     pub fan: Fan,
     pub fan_resolution: usize,
     /// F's normal at the fan centre (orients panel normals to the front side).
@@ -186,7 +190,9 @@ impl Problem {
                 let m = fan.resolution_for(INTERIOR_TARGET);
                 let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest_smooth(x).point).collect();
                 let interior = points.len();
-                let mut normals: Vec<DVec3> = points.iter().map(|&x| surface.closest(x).normal).collect();
+                let hits: Vec<_> = points.iter().map(|&x| surface.closest(x)).collect();
+                let off_f: Vec<f64> = hits.iter().map(|h| h.distance).collect();
+                let mut normals: Vec<DVec3> = hits.iter().map(|h| h.normal).collect();
                 for &e in &layout.face_edges[f] {
                     // skip the last sample: it is the next edge's first
                     let cps = &edges[e as usize].curve_points;
@@ -196,7 +202,7 @@ impl Problem {
                     }
                 }
                 let centre_normal = surface.closest(fan.centre).normal;
-                SegmentSamples { points, normals, interior, fan, fan_resolution: m, centre_normal }
+                SegmentSamples { points, normals, interior, off_f, fan, fan_resolution: m, centre_normal }
             })
             .collect();
         Ok(Problem {

@@ -352,6 +352,55 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(config(16))]
+
+    /// `evaluate` searches F only where a bound says the deviation could matter, and
+    /// `panel_violates` only where a bound says it could fail: every panel's maximum deviation
+    /// equals the maximum over all its points searched directly, and `panel_violates` says
+    /// what `bad_panels` says, also with a margin tight enough that some panels fail it.
+    #[test]
+    fn deviations_equal_a_direct_search_and_panel_violates_agrees_with_evaluate(
+        c in prop::array::uniform4(-0.6f64..0.6), w in 2.0f64..8.0, h in 2.0f64..8.0,
+        nu in 2usize..4, nv in 2usize..4, kinds in kinds_strategy(),
+        offset_seed in any::<u64>(), margin in 0.05f64..5.0,
+    ) {
+        let mut p = height_field(c, w, h, nu, nv);
+        p.thresholds.deviation_mm = margin;
+        let problem = Problem::from_project(&p).unwrap();
+        let mut rng = Lcg::new(offset_seed);
+        let offsets: Vec<Vec<f64>> = problem.edges.iter().map(|e| e.curve_points.iter().map(|_| rng.range(-2e-3, 2e-3)).collect()).collect();
+        let sol = fitted_paneling(&problem, &kinds, offsets);
+        let ev = evaluate(&problem, &sol);
+        let mm = problem.mm();
+        for (i, pe) in ev.panels.iter().enumerate() {
+            let mut direct: f64 = pe.interior_points.iter().map(|&q| problem.surface.distance(q) / mm).fold(0.0, f64::max);
+            for s in ev.seams.iter() {
+                for (k, side) in s.panels.iter().enumerate() {
+                    if *side == i {
+                        let pts = if k == 0 { &s.points_i } else { &s.points_j };
+                        direct = pts.iter().map(|&q| problem.surface.distance(q) / mm).fold(direct, f64::max);
+                    }
+                }
+            }
+            // And the panel's points at the layout's rim (boundary edges' samples).
+            let f = sol.panels[i].segment;
+            for &e in &problem.layout.face_edges[f] {
+                let e = e as usize;
+                if problem.layout.edges[e].is_seam() {
+                    continue;
+                }
+                for k in 0..problem.edges[e].curve_points.len() {
+                    let (q, _) = sol.project(&problem, i, sol.curve_point(&problem, e, k));
+                    direct = direct.max(problem.surface.distance(q) / mm);
+                }
+            }
+            prop_assert_eq!(pe.max_deviation_mm, direct, "panel {}", i);
+            prop_assert_eq!(paneling::quality::metrics::panel_violates(&problem, &sol, i), ev.bad_panels[i], "panel {}", i);
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reports: the check is symmetric in i and j, and a saved report loads and checks the same.
 

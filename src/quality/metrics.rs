@@ -126,7 +126,7 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
         let edge = &problem.layout.edges[e];
         for k in 0..problem.edges[e].curve_points.len() {
             let bad = if edge.is_seam() {
-                SampleMeasure::new(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize).violates()
+                seam_sample_violates(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize)
             } else {
                 let (p, _) = sol.project(problem, i, sol.curve_point(problem, e, k));
                 problem.surface.distance(p) / mm > problem.deviation_limit_mm(e, k) + TINY
@@ -138,7 +138,31 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
     }
     let seg = &problem.segments[f];
     let dev_tol = problem.segment_deviation_limit_mm(f);
-    seg.points[..seg.interior].iter().any(|&q| problem.surface.distance(sol.project(problem, i, q).0) / mm > dev_tol + TINY)
+    // An interior sample q is `off_f` from F, so its panel point's distance to F is at most
+    // |p − q| + off_f: F is searched only where that bound is over the margin.
+    seg.points[..seg.interior].iter().zip(&seg.off_f).any(|(&q, off)| {
+        let p = sol.project(problem, i, q).0;
+        ((p - q).length() + off) / mm > dev_tol + TINY && problem.surface.distance(p) / mm > dev_tol + TINY
+    })
+}
+
+/// [`SampleMeasure::violates`] without measuring what cannot decide it: divergence and kink
+/// first, then the curve point's deviation, and each panel point's only where the bound
+/// `dev(c) + |p − c|` is over the margin.
+fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> bool {
+    let mm = problem.mm();
+    let c = sol.curve_point(problem, e, k);
+    let (pi, ni) = sol.project(problem, fi, c);
+    let (pj, nj) = sol.project(problem, fj, c);
+    if (pi - pj).length() / mm > problem.divergence_limit_mm(e, k) + TINY {
+        return true;
+    }
+    if problem.layout.edges[e].sharp.is_none() && angle_deg(ni, nj) > problem.kink_limit(e, k) + TINY {
+        return true;
+    }
+    let tol = problem.deviation_limit_mm(e, k) + TINY;
+    let dev_c = problem.surface.distance(c) / mm;
+    dev_c > tol || [pi, pj].iter().any(|&p| dev_c + (p - c).length() / mm > tol && problem.surface.distance(p) / mm > tol)
 }
 
 /// Evaluates a solution: every seam sample, every panel's interior points.
@@ -212,15 +236,21 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     for (i, pe) in panels.iter_mut().enumerate() {
         let seg = &problem.segments[sol.panels[i].segment];
         let dev_tol = problem.segment_deviation_limit_mm(sol.panels[i].segment);
-        for &q in &seg.points[..seg.interior] {
+        for (&q, off) in seg.points[..seg.interior].iter().zip(&seg.off_f) {
             let (p, _) = sol.project(problem, i, q);
+            pe.interior_points.push(p);
+            // q is `off` from F, so p's deviation is at most |p − q| + off: where that bound
+            // can change neither the panel's maximum nor the verdict, F is not searched.
+            let bound = ((p - q).length() + off) / mm;
+            if bound + TINY <= pe.max_deviation_mm && bound <= dev_tol {
+                continue;
+            }
             let dev = problem.surface.distance(p) / mm;
             if dev > dev_tol + TINY {
                 violations += 1;
                 bad_panels[i] = true;
             }
             pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
-            pe.interior_points.push(p);
         }
         for &e in &problem.layout.face_edges[sol.panels[i].segment] {
             if problem.layout.edges[e as usize].is_seam() {

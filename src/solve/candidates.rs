@@ -177,9 +177,12 @@ pub fn coverage(
         }
         // A trial on the thinned samples first: hopeless pairs stop here (and the trial itself
         // gives up early once its RMS stays above twice the divergence allowance). A trial
-        // whose worst sample is off by more than the allowance itself (`share · δ` at a seam
-        // sample) is dropped too: on `facade` 10 930 of 25 232 trials that ended within twice
-        // the allowance ended beyond it, and 8 of them would have been covered after all.
+        // whose worst sample is off by more than the allowance itself (`share · δ`) is dropped
+        // too. The test holds the interior samples to the allowance as well, though their own
+        // limit is the (looser) deviation margin: the trial tracks one maximum, and a panel
+        // that strays that far inside rarely meets its seams. On `facade` 10 930 of 25 232
+        // trials that ended within twice the allowance ended beyond it, and 8 of them would
+        // have been covered after all.
         let allowance = tol.share * tol.divergence;
         let Some(trial) = register_within_from(shape, &coarse[f].samples(), &starts, 2.0 * allowance) else { continue };
         if trial.max > allowance {

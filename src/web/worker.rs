@@ -160,18 +160,22 @@ impl Session {
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
         let mut cold = None;
         let state = if warm { &mut self.warm } else { &mut cold };
-        let (problem, sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
+        let (problem, mut sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
         let g = geometry::build(&p, problem, &sol);
         let out = Object::new();
         // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
         // and a slim JSON copy without the per-sample seam points for the UI.
         let full = serde_json::to_vec(&sol.report).map_err(err)?;
-        let mut slim = sol.report.clone();
-        slim.seams.clear();
-        slim.interior_points.clear();
+        // The slim copy: the report with its two per-sample lists moved out for the moment
+        // (not cloned: they are most of the report).
+        let seams = std::mem::take(&mut sol.report.seams);
+        let interior = std::mem::take(&mut sol.report.interior_points);
+        let slim = serde_json::to_string(&sol.report);
+        sol.report.seams = seams;
+        sol.report.interior_points = interior;
         Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
-        Reflect::set(&out, &"slim".into(), &JsValue::from_str(&serde_json::to_string(&slim).map_err(err)?)).ok();
+        Reflect::set(&out, &"slim".into(), &JsValue::from_str(&slim.map_err(err)?)).ok();
         Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
         self.solved = Some((p, sol));
