@@ -33,7 +33,7 @@ const app = {
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result.
-  metrics: { firstPaneling: null, firstResultAt: null, solves: [], boot: { main: performance.now() } },
+  metrics: { firstPaneling: null, firstResultAt: null, solves: [], after: [], boot: { main: performance.now() } },
 };
 
 const mark = (k) => { app.metrics.boot[k] ??= Math.round(performance.now()); };
@@ -251,6 +251,7 @@ async function solve(options = {}) {
     await show(resultOf(r, opts), { fit });
     mark('shown');
     app.metrics.solves.push(r.ms);
+    app.metrics.after.push(r.after ?? null);
     setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
     await autosave({ now: true });
     return summaryOf(app.report);

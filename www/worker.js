@@ -54,7 +54,7 @@ async function handle(m) {
         post({ type: 'progress', stage, fraction }));
       // A Blob copy of the report for the page's autosave, made here rather than on its thread.
       const reportBlob = r.report.byteLength > (1 << 20) ? new Blob([r.report]) : null;
-      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, ms: performance.now() - t0 },
+      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, after: r.after, ms: performance.now() - t0 },
         [r.report.buffer, ...buffers(r.geometry)]);
       break;
     }

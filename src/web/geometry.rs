@@ -22,10 +22,14 @@ use crate::quality::metrics::angle_deg;
 use crate::io::export::PanelMesh;
 use crate::solve::Solution;
 use crate::io::project::Project;
+use crate::clock::Stopwatch;
 
 /// Everything the renderer draws, flat.
 #[derive(Default)]
 pub struct RenderGeometry {
+    /// Seconds [`build`] spent per part (seam samples, panel meshes and their fields, the
+    /// reference surface), for the worker's timing report; not sent to the renderer.
+    pub timing: Vec<(&'static str, f64)>,
     pub centre: [f64; 3],
     pub radius: f64,
     /// xyz per vertex, relative to `centre`.
@@ -117,6 +121,7 @@ fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) ->
 
 /// Builds the render geometry of `sol`, solved from `problem` (built from `project`).
 pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeometry {
+    let clock = Stopwatch::start();
     let report = &sol.report;
     let panels: &[PanelMesh] = &sol.panel_meshes;
     let mm = problem.mm();
@@ -157,6 +162,7 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
             }
         }
     }
+    let t_seams = clock.seconds();
     let (mut div, mut kink, mut dev, mut imp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (pid, m) in panels.iter().enumerate() {
         let base = (g.positions.len() / 3) as u32;
@@ -185,7 +191,9 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
     // Sorted, so the page draws the cumulative histograms without sorting on its main thread.
     g.sample_divergence.sort_by(f32::total_cmp);
     g.sample_kink.sort_by(f32::total_cmp);
+    let t_panels = clock.seconds();
     g.set_surface(project, c);
+    g.timing = vec![("seams", t_seams), ("panels", t_panels - t_seams), ("surface", clock.seconds() - t_panels)];
     g
 }
 

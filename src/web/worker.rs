@@ -151,7 +151,8 @@ impl Session {
     /// Solves the loaded input with `options` (JSON of [`SolveOptions`]); `progress(stage,
     /// fraction)` is called along the way. Returns `{report: Uint8Array (the report's JSON),
     /// slim: string (the report without seams and interior points), seams, geometry: {typed
-    /// arrays}}`.
+    /// arrays}, after: {geometry, serialise, typed_arrays} (seconds the worker spent after the
+    /// solver on the render geometry, the report's JSON and the typed arrays)}`.
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
@@ -162,7 +163,9 @@ impl Session {
         let state = if warm { &mut self.warm } else { &mut cold };
         let (problem, mut sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
+        let after = Stopwatch::start();
         let g = geometry::build(&p, problem, &sol);
+        let geometry_s = after.seconds();
         let out = Object::new();
         // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
         // and a slim JSON copy without the per-sample seam points for the UI.
@@ -177,7 +180,17 @@ impl Session {
         Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
         Reflect::set(&out, &"slim".into(), &JsValue::from_str(&slim.map_err(err)?)).ok();
         Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
+        let serialise_s = after.seconds() - geometry_s;
         Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
+        // What the worker spent after the solver (not in the report's `seconds`).
+        let timing = Object::new();
+        Reflect::set(&timing, &"geometry".into(), &JsValue::from_f64(geometry_s)).ok();
+        Reflect::set(&timing, &"serialise".into(), &JsValue::from_f64(serialise_s)).ok();
+        Reflect::set(&timing, &"typed_arrays".into(), &JsValue::from_f64(after.seconds() - geometry_s - serialise_s)).ok();
+        for (k, v) in &g.timing {
+            Reflect::set(&timing, &format!("geometry_{k}").into(), &JsValue::from_f64(*v)).ok();
+        }
+        Reflect::set(&out, &"after".into(), &timing).ok();
         self.solved = Some((p, sol));
         Ok(out)
     }

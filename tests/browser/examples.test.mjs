@@ -66,8 +66,11 @@ for (const backend of BACKENDS) {
         assert.equal(await page.$eval('#status', (e) => e.dataset.state), 'done');
         const rep = await page.evaluate(() => window.paneling.report());
         const workerMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
+        const after = (await page.evaluate(() => window.paneling.metrics().after)).at(-1);
+        const afterText = (a) => (a ? `; after the solver: render geometry ${a.geometry.toFixed(3)} s (seam samples ${a.geometry_seams?.toFixed(3)}, panel meshes ${a.geometry_panels?.toFixed(3)}, surface ${a.geometry_surface?.toFixed(3)}), report JSON ${a.serialise.toFixed(3)} s, typed arrays ${a.typed_arrays.toFixed(3)} s` : '');
         console.log(`# ${backend} ${name}: the worker's solve ${(workerMs / 1000).toFixed(2)} s, of which the solver's stages ${rep.seconds.total.toFixed(2)} s ` +
-          `(${Object.entries(rep.seconds).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ')})`);
+          `(${Object.entries(rep.seconds).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ')})${afterText(after)}`);
+        assert.ok(after && after.geometry >= 0 && after.serialise >= 0, 'the worker reports its time after the solver');
         assert.equal(rep.format, 'paneling-report');
         assert.equal(rep.panels.length, input.layout_faces);
         assert.equal(rep.total_cost, r.summary.total_cost);
@@ -84,9 +87,10 @@ for (const backend of BACKENDS) {
           const w = await observedSolve(page, { kink_deg: 1.5 });
           const warmMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
           const warmSec = await page.evaluate(() => window.paneling.report().seconds);
+          const warmAfter = (await page.evaluate(() => window.paneling.metrics().after)).at(-1);
           const stages = Object.entries(warmSec).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
           console.log(`# ${backend} ${name}: warm re-solve at kink 1.5° in ${(warmMs / 1000).toFixed(2)} s in the worker (the solver's stages ${warmSec.total.toFixed(2)} s: ${stages}), ` +
-            `${(w.ms / 1000).toFixed(2)} s to the result on screen, cost ${w.summary.total_cost.toFixed(1)}, valid ${w.summary.valid}`);
+            `${(w.ms / 1000).toFixed(2)} s to the result on screen, cost ${w.summary.total_cost.toFixed(1)}, valid ${w.summary.valid}${afterText(warmAfter)}`);
           assert.ok(w.during <= 100, `a ${w.during} ms long task during the warm re-solve`);
           assert.ok(w.summary.valid, 'the warm re-solve is valid');
           // Cancel a real solve once it has reported progress: the previous result stays.
