@@ -325,7 +325,9 @@ fn solve_problem(problem: &Problem, opts: &api::Options, progress: &mut dyn api:
 }
 
 /// The problem of project `p`: the cached one moved to `p`'s kink threshold when only that
-/// differs (a kink slider move), otherwise built anew and cached.
+/// differs (a kink slider move), otherwise built anew and cached. The key is the project
+/// itself (at kink 1°), a second copy of the input: comparing it costs far less than a solve,
+/// and unlike a fingerprint it cannot match another input.
 fn problem_for<'a>(cache: &'a mut Option<(Project, Problem)>, p: &Project) -> Result<&'a Problem, JsError> {
     let key = Project { thresholds: crate::io::project::Thresholds { kink_deg: 1.0, ..p.thresholds }, ..p.clone() };
     match cache {
