@@ -243,6 +243,12 @@ fn fitted_paneling(problem: &Problem, kinds: &[MoldType], offsets: Vec<Vec<f64>>
     Paneling { molds, panels, offsets, curve_points: None }
 }
 
+/// Curve-network displacements of up to ±2 mm, per edge per sample, from `seed`.
+fn random_offsets(problem: &Problem, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = Lcg::new(seed);
+    problem.edges.iter().map(|e| e.curve_points.iter().map(|_| rng.range(-2e-3, 2e-3)).collect()).collect()
+}
+
 /// The same paneling on a project whose faces are renumbered: new face `perm[f]` is old face `f`.
 /// Edges are matched by their vertices; an edge that changes direction has its samples reversed.
 fn renumbered(old: &Problem, new: &Problem, sol: &Paneling, perm: &[usize]) -> Paneling {
@@ -293,9 +299,7 @@ proptest! {
     ) {
         let p = height_field(c, w, h, nu, nv);
         let problem = Problem::from_project(&p).unwrap();
-        let mut rng = Lcg::new(offset_seed);
-        let offsets: Vec<Vec<f64>> = problem.edges.iter().map(|e| e.curve_points.iter().map(|_| rng.range(-2e-3, 2e-3)).collect()).collect();
-        let sol = fitted_paneling(&problem, &kinds, offsets);
+        let sol = fitted_paneling(&problem, &kinds, random_offsets(&problem, offset_seed));
         // The permutation: reversed (every seam swaps i and j), or a random shuffle.
         let n = p.layout.faces.len();
         let mut perm: Vec<usize> = (0..n).rev().collect();
@@ -350,10 +354,6 @@ proptest! {
         prop_assert!((a.max_kink_deg - b.max_kink_deg).abs() <= 1e-6);
         prop_assert_eq!(a.violations, b.violations);
     }
-}
-
-proptest! {
-    #![proptest_config(config(16))]
 
     /// `evaluate` searches F only where a bound says the deviation could matter, and
     /// `panel_violates` only where a bound says it could fail: every panel's maximum deviation
@@ -368,9 +368,7 @@ proptest! {
         let mut p = height_field(c, w, h, nu, nv);
         p.thresholds.deviation_mm = margin;
         let problem = Problem::from_project(&p).unwrap();
-        let mut rng = Lcg::new(offset_seed);
-        let offsets: Vec<Vec<f64>> = problem.edges.iter().map(|e| e.curve_points.iter().map(|_| rng.range(-2e-3, 2e-3)).collect()).collect();
-        let sol = fitted_paneling(&problem, &kinds, offsets);
+        let sol = fitted_paneling(&problem, &kinds, random_offsets(&problem, offset_seed));
         let ev = evaluate(&problem, &sol);
         let mm = problem.mm();
         for (i, pe) in ev.panels.iter().enumerate() {
