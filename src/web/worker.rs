@@ -151,8 +151,9 @@ impl Session {
     /// Solves the loaded input with `options` (JSON of [`SolveOptions`]); `progress(stage,
     /// fraction)` is called along the way. Returns `{report: Uint8Array (the report's JSON),
     /// slim: string (the report without seams and interior points), seams, geometry: {typed
-    /// arrays}, after: {geometry, serialise, typed_arrays} (seconds the worker spent after the
-    /// solver on the render geometry, the report's JSON and the typed arrays)}`.
+    /// arrays}, after: {geometry, geometry_seams, geometry_panels, geometry_surface, serialise,
+    /// typed_arrays} (seconds the worker spent after the solver: the render geometry and its
+    /// parts, the report's JSON, the typed arrays)}`.
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
         let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
