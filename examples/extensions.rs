@@ -9,7 +9,7 @@
 //!
 //! `cargo run --release --example extensions -- tower|library|rays`
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec3;
 use paneling::clock::Stopwatch;
@@ -55,11 +55,20 @@ fn verified(problem: &Problem, r: &Report) -> bool {
     c.problems.is_empty() && c.violations == r.summary.violations
 }
 
+/// The panels next to a sharp seam of `problem` (segment ids).
+fn crease_panels(problem: &Problem) -> BTreeSet<usize> {
+    problem.layout.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect()
+}
+
 fn tower() {
     let d = paneling::datasets::generate("tower").expect("tower");
+    let crease = crease_panels(&Problem::from_project(&d.to_project()).expect("valid project"));
     println!("**tower**, glass costs, divergence {} mm, deviation {} mm ({} panels)\n", d.divergence_mm, d.deviation_mm, d.layout.faces.len());
-    println!("| crease | kink ° {HEADER} max kink on sharp seams ° | violations | check agrees |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "| crease | kink ° {HEADER} max kink on sharp seams ° | violations | check agrees | the {} crease panels: types (cubic/custom/other) | their cost |",
+        crease.len()
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut cost = BTreeMap::new();
     for (label, sharp) in [("sharp", true), ("smooth", false)] {
         for kink in [1.0, 3.0] {
@@ -70,21 +79,28 @@ fn tower() {
                 p.sharp_auto_deg = None;
             }
             let (problem, r) = run(&p);
+            let kinds: Vec<&str> = r.panels.iter().filter(|q| crease.contains(&q.segment)).map(|q| q.kind.as_str()).collect();
+            let count = |t: &str| kinds.iter().filter(|&&k| k == t).count();
             println!(
-                "| {label} | {kink} {} {:.2} | {} | {} |",
-                cells(&r), r.summary.max_kink_sharp_deg, r.summary.violations, verified(&problem, &r)
+                "| {label} | {kink} {} {:.2} | {} | {} | {}/{}/{} | {:.1} |",
+                cells(&r), r.summary.max_kink_sharp_deg, r.summary.violations, verified(&problem, &r),
+                count("cubic"), count("custom"), kinds.len() - count("cubic") - count("custom"), r.cost_of_segments(&|f| crease.contains(&f))
             );
-            cost.insert((label, kink as u32), r.total_cost);
+            cost.insert((label, kink as u32), (r.total_cost, r.cost_of_segments(&|f| crease.contains(&f))));
         }
     }
-    let c = |l: &'static str, k: u32| cost[&(l, k)];
+    let c = |l: &'static str, k: u32| cost[&(l, k)].0;
+    let local = |l: &'static str, k: u32| cost[&(l, k)].1;
     println!();
     println!("| ratio | value |");
     println!("|---|---|");
     println!("| sharp: saving from 1° to 3° (seed: 40%) | {:.1}% |", 100.0 * (1.0 - c("sharp", 3) / c("sharp", 1)));
     println!("| smooth: saving from 1° to 3° | {:.1}% |", 100.0 * (1.0 - c("smooth", 3) / c("smooth", 1)));
-    println!("| sharp / smooth cost at 1° | {:.3} |", c("sharp", 1) / c("smooth", 1));
-    println!("| sharp / smooth cost at 3° | {:.3} |", c("sharp", 3) / c("smooth", 3));
+    for k in [1, 3] {
+        println!("| sharp / smooth cost at {k}°, whole tower | {:.3} |", c("sharp", k) / c("smooth", k));
+        println!("| sharp / smooth cost at {k}°, the crease panels | {:.3} |", local("sharp", k) / local("smooth", k));
+        println!("| sharp / smooth cost at {k}°, all other panels | {:.3} |", (c("sharp", k) - local("sharp", k)) / (c("smooth", k) - local("smooth", k)));
+    }
 }
 
 /// Over non-sharp seam samples with importance ≥ `at_least`: how many, the largest kink, and

@@ -1,5 +1,6 @@
-//! Sharp feature lines and adaptive quality: detection finds the tower's marked crease,
-//! sharp seams are exempt from the kink threshold, importance sets per-sample limits, an
+//! Sharp feature lines and adaptive quality: detection finds the tower's marked crease, the
+//! tower with its line is valid and cheaper than treated as smooth, sharp seams are exempt
+//! from the kink threshold, importance sets per-sample limits, an
 //! occluder lowers importance behind it, and solves with adaptive limits meet them (on a small
 //! wavy freeform, 48 panels, so each solve takes seconds; and once on `library` with its path 1).
 
@@ -64,6 +65,43 @@ fn crease_detection_finds_exactly_the_marked_line_on_tower() {
     let pa = Problem::from_project(&auto).unwrap();
     let found: Vec<usize> = pa.layout.edges.iter().enumerate().filter(|(_, e)| e.sharp.is_some()).map(|(i, _)| i).collect();
     assert_eq!(found, marked_edges);
+}
+
+/// Tower, glass, 1° and 3°: with its sharp line it is valid at both, and cheaper than the same
+/// surface with the line treated as smooth, which has no valid paneling (F itself turns ~40°
+/// across the crease, so only its seams kink over the limit); the panels along the crease cost at most
+/// 0.6× as much (README: 0.47× at 1°, 0.41× at 3°), the others the same within 1%.
+#[test]
+fn tower_with_its_sharp_line_is_valid_at_1_and_3_degrees_and_its_crease_panels_cost_far_less_than_smooth() {
+    let sharp = paneling::datasets::project("tower").unwrap();
+    let pm = Problem::from_project(&sharp).unwrap();
+    let crease: Vec<usize> = pm.layout.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect();
+    let on_crease = |f: usize| crease.contains(&f);
+    for kink in [1.0, 3.0] {
+        let mut s = sharp.clone();
+        s.thresholds.kink_deg = kink;
+        let (_, rs) = solved(&s);
+        assert!(rs.valid, "sharp at {kink}°: {} violations", rs.summary.violations);
+        assert!(rs.summary.max_kink_sharp_deg > 30.0, "the crease kinks on its sharp seams");
+        let mut m = s.clone();
+        m.layout.sharp_edges.clear();
+        m.sharp_auto_deg = None;
+        let (pr, rm) = solved(&m);
+        assert!(!rm.valid && rm.summary.max_kink_deg > 30.0, "smooth at {kink}°: the crease cannot meet the kink limit");
+        let kinks = check(&pr, &rm).kink_deg;
+        let kinked: Vec<_> = rm.seams.iter().zip(&kinks).filter(|(_, k)| k.iter().any(|&x| x > kink + 1e-6)).map(|(s, _)| s).collect();
+        assert!(!kinked.is_empty());
+        let marked = |s: &&paneling::io::report::SeamEntry| pm.layout.edge(s.vertices[0], s.vertices[1]).is_some_and(|e| pm.layout.edges[e].sharp.is_some());
+        assert!(kinked.iter().all(marked), "only the seams of the line kink over the limit");
+        let (cs, cm) = (rs.cost_of_segments(&on_crease), rm.cost_of_segments(&on_crease));
+        let (os, om) = (rs.total_cost - cs, rm.total_cost - cm);
+        eprintln!("tower {kink}°: sharp {:.1} / smooth {:.1}; crease panels {cs:.1} / {cm:.1}; others {os:.1} / {om:.1}", rs.total_cost, rm.total_cost);
+        assert!(rs.total_cost < rm.total_cost);
+        assert!(cs < 0.6 * cm, "crease panels: sharp {cs} vs smooth {cm}");
+        assert!((os / om - 1.0).abs() < 0.01, "other panels: sharp {os} vs smooth {om}");
+        let all = rs.cost_of_segments(&|_| true);
+        assert!((all - rs.total_cost).abs() < 1e-6 * rs.total_cost, "{all} vs {}", rs.total_cost);
+    }
 }
 
 #[test]

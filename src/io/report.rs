@@ -112,4 +112,18 @@ impl Report {
         }
         Ok(r)
     }
+
+    /// What the panels on the given segments cost: each one's panel cost plus an equal share
+    /// of its mold's cost (a custom panel pays its whole mold, a shared mold is split among
+    /// its panels). Over all segments this is `total_cost`.
+    pub fn cost_of_segments(&self, segments: &dyn Fn(usize) -> bool) -> f64 {
+        self.panels
+            .iter()
+            .filter(|p| segments(p.segment))
+            .map(|p| {
+                let share = self.molds.get(p.mold).map_or(1, |m| m.panel_count.max(1));
+                self.cost_table.panel(&p.kind) + self.cost_table.mold(&p.kind) / share as f64
+            })
+            .sum()
+    }
 }
