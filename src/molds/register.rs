@@ -27,7 +27,7 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) ->
     ne
 }
 
-/// Evaluations after which a bounded registration ([`register_within`]) whose RMS is still
+/// Evaluations after which a bounded registration ([`register_within_from`]) whose RMS is still
 /// above its bound gives up.
 const GIVE_UP_AFTER: usize = 8;
 
@@ -85,18 +85,10 @@ pub fn register(shape: &Shape, s: &Samples, init: Option<&Motion>) -> Option<Fit
 }
 
 /// [`register`] for a yes/no question ("can this shape come within `rms_bound` of the
-/// samples?"): the LM gives up once a few passes leave the RMS above the bound, and the result
-/// is then the motion reached so far (whose RMS, like its max, is above the bound).
-pub fn register_within(shape: &Shape, s: &Samples, init: Option<&Motion>, rms_bound: f64) -> Option<Fit> {
-    if !shape.is_valid() {
-        return None;
-    }
-    let give_up = Some((GIVE_UP_AFTER, rms_bound));
-    with_kind!(shape.kind, K => register_k(&K::from_params(&shape.params), s, None, init, give_up), custom => None)
-}
-
-/// [`register_within`] from the cheapest of several starts (each scored by one cost pass over
-/// the samples; inadmissible ones skipped). None also when no start is admissible.
+/// samples?"), from the cheapest of several starts (each scored by one cost pass over the
+/// samples; inadmissible ones skipped): the LM gives up once a few passes leave the RMS above
+/// the bound, and the result is then the motion reached so far (whose RMS, like its max, is
+/// above the bound). None also when no start is admissible.
 pub fn register_within_from(shape: &Shape, s: &Samples, starts: &[Motion], rms_bound: f64) -> Option<Fit> {
     if !shape.is_valid() {
         return None;
