@@ -12,8 +12,8 @@
 //!
 //! The transition zones are double-curved as well; the whole surface is C-infinity (no creases)
 //! with curvature radii of 8 m or more everywhere.
-//! Layout: 40 × 10 quads of 1.5 m × 2 m (400 panels); F refines each panel 4 × 4 (32 triangles
-//! per panel, 12 800 in all). Glass costs, kink 1°, divergence 3 mm, deviation 50 mm.
+//! Layout: 40 × 10 quads of 1.5 m × 2 m (400 panels); F refines each panel 8 × 8 (128 triangles
+//! per panel, 51 200 in all). Glass costs, kink 1°, divergence 3 mm, deviation 50 mm.
 
 use super::{grid_meshes, smooth_step, Dataset};
 use glam::DVec3;

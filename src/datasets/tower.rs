@@ -13,7 +13,7 @@
 //! Layout: 40 quads around × 25 up (1000 panels, 6 m high). Each section is parametrised by
 //! arc length plus 4 m per radian of turning, so highly curved corners get narrower panels and
 //! F stays smooth at every edge (< 10° between neighbouring triangles). F refines each panel
-//! 4 × 4 (32 000 triangles); column 0 of both grids lies on the crease, so F's crease is exactly
+//! 8 × 8 (128 000 triangles); column 0 of both grids lies on the crease, so F's crease is exactly
 //! along mesh edges, and the layout's `lines` hold the one polyline of crease vertices, bottom to
 //! top. Glass costs, kink 1°, divergence 3 mm, deviation 50 mm.
 
