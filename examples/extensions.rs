@@ -1,7 +1,8 @@
 //! The case studies of the extensions (issue 5), printed as markdown tables for the README:
 //!
 //! * `tower`: the Lissajous tower with its sharp line at kink 1° and 3°, and the same surface
-//!   with the line treated as smooth (no sharp edges, no detection) at the same thresholds;
+//!   with the line treated as smooth (no sharp edges, no detection) at the same thresholds,
+//!   at its own 3 mm divergence and at 10 mm; the cost of the panels along the line apart;
 //! * `library`: the Skipper library, global kink thresholds versus the path 1 and path 2
 //!   importance (kink 1°–6°), laid out like the seed's Fig. 12, with the two claims checked;
 //! * `rays`: the time of the visibility rays for 1 200 panels × 8 seam samples × 200 eye
@@ -60,12 +61,20 @@ fn crease_panels(problem: &Problem) -> BTreeSet<usize> {
     problem.layout.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect()
 }
 
+/// The tower at its own divergence threshold and at a looser 10 mm, where the kink binds.
 fn tower() {
     let d = paneling::datasets::generate("tower").expect("tower");
+    for divergence in [d.divergence_mm, 10.0] {
+        tower_at(&d, divergence);
+    }
+}
+
+fn tower_at(d: &paneling::datasets::Dataset, divergence: f64) {
     let crease = crease_panels(&Problem::from_project(&d.to_project()).expect("valid project"));
-    println!("**tower**, glass costs, divergence {} mm, deviation {} mm ({} panels)\n", d.divergence_mm, d.deviation_mm, d.layout.faces.len());
+    let on_crease = |f: usize| crease.contains(&f);
+    println!("**tower**, glass costs, divergence {divergence} mm, deviation {} mm ({} panels)\n", d.deviation_mm, d.layout.faces.len());
     println!(
-        "| crease | kink ° {HEADER} max kink on sharp seams ° | violations | check agrees | the {} crease panels: types (cubic/custom/other) | their cost |",
+        "| crease | kink ° {HEADER} max kink on sharp seams ° | violations | check agrees | the {} crease panels (same order) | their cost |",
         crease.len()
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -74,25 +83,28 @@ fn tower() {
         for kink in [1.0, 3.0] {
             let mut p = d.to_project();
             p.thresholds.kink_deg = kink;
+            p.thresholds.divergence_mm = divergence;
             if !sharp {
                 p.layout.sharp_edges.clear();
                 p.sharp_auto_deg = None;
             }
             let (problem, r) = run(&p);
-            let kinds: Vec<&str> = r.panels.iter().filter(|q| crease.contains(&q.segment)).map(|q| q.kind.as_str()).collect();
-            let count = |t: &str| kinds.iter().filter(|&&k| k == t).count();
+            let mut kinds = BTreeMap::new();
+            for q in r.panels.iter().filter(|q| on_crease(q.segment)) {
+                *kinds.entry(q.kind.clone()).or_insert(0) += 1;
+            }
+            let local = r.cost_of_segments(&on_crease);
             println!(
-                "| {label} | {kink} {} {:.2} | {} | {} | {}/{}/{} | {:.1} |",
-                cells(&r), r.summary.max_kink_sharp_deg, r.summary.violations, verified(&problem, &r),
-                count("cubic"), count("custom"), kinds.len() - count("cubic") - count("custom"), r.cost_of_segments(&|f| crease.contains(&f))
+                "| {label} | {kink} {} {:.2} | {} | {} | {} | {local:.1} |",
+                cells(&r), r.summary.max_kink_sharp_deg, r.summary.violations, verified(&problem, &r), by_type(&kinds)
             );
-            cost.insert((label, kink as u32), (r.total_cost, r.cost_of_segments(&|f| crease.contains(&f))));
+            cost.insert((label, kink as u32), (r.total_cost, local));
         }
     }
     let c = |l: &'static str, k: u32| cost[&(l, k)].0;
     let local = |l: &'static str, k: u32| cost[&(l, k)].1;
     println!();
-    println!("| ratio | value |");
+    println!("| ratio (divergence {divergence} mm) | value |");
     println!("|---|---|");
     println!("| sharp: saving from 1° to 3° (seed: 40%) | {:.1}% |", 100.0 * (1.0 - c("sharp", 3) / c("sharp", 1)));
     println!("| smooth: saving from 1° to 3° | {:.1}% |", 100.0 * (1.0 - c("smooth", 3) / c("smooth", 1)));
@@ -101,6 +113,7 @@ fn tower() {
         println!("| sharp / smooth cost at {k}°, the crease panels | {:.3} |", local("sharp", k) / local("smooth", k));
         println!("| sharp / smooth cost at {k}°, all other panels | {:.3} |", (c("sharp", k) - local("sharp", k)) / (c("smooth", k) - local("smooth", k)));
     }
+    println!();
 }
 
 /// Over non-sharp seam samples with importance ≥ `at_least`: how many, the largest kink, and
