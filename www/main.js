@@ -85,6 +85,8 @@ function uiOptions() {
   for (const [id, key] of SLIDERS) o[key] = Number($(id).value);
   o.costs = app.costPreset === 'custom' ? structuredClone(app.costTable) : app.costPreset;
   o.types = [...app.types];
+  // null: no crease detection (a marked line stays sharp).
+  o.sharp_auto_deg = $('crease-auto').checked ? Number($('crease-deg').value) : null;
   return o;
 }
 
@@ -101,6 +103,10 @@ function setControls(o) {
     s.value = o[key];
   }
   showSliderValues();
+  if ('sharp_auto_deg' in o) {
+    $('crease-auto').checked = o.sharp_auto_deg != null;
+    if (o.sharp_auto_deg != null) $('crease-deg').value = o.sharp_auto_deg;
+  }
   if (typeof o.costs === 'string') {
     app.costPreset = o.costs;
     app.costTable = structuredClone(app.presets[o.costs] ?? app.costTable);
@@ -181,7 +187,7 @@ function showInput(r) {
   $('input-info').textContent = `${s.message}: ${s.surface_triangles} surface triangles, ${s.layout_faces} layout faces`;
   $('input-info').title = s.message;
   if (s.presets) for (const t of s.presets) app.presets[t.name] = t;
-  setControls({ ...s.thresholds, costs: s.costs, types: s.types });
+  setControls({ ...s.thresholds, sharp_auto_deg: s.sharp_auto_deg ?? null, costs: s.costs, types: s.types });
   app.report = null;
   app.shown = null;
   app.needFit = true;
@@ -398,6 +404,8 @@ function wire() {
     $(id).addEventListener('input', showSliderValues);
     $(id).addEventListener('change', () => uiSolve());
   }
+  $('crease-auto').addEventListener('change', () => uiSolve());
+  $('crease-deg').addEventListener('change', () => { if ($('crease-auto').checked) uiSolve(); });
   $('example').addEventListener('change', () => loadExample($('example').value).then(() => uiSolve(), () => {}));
   $('file-input').addEventListener('change', (e) => {
     const files = [...e.target.files];

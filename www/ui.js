@@ -31,7 +31,9 @@ export function renderStats(table, report, ms) {
     ['savings vs custom', `${fmt(100 * report.savings, 1)} %`],
     ['valid', report.valid ? 'yes' : `<b style="color:#b91c1c">no</b> (${s.violations} violations)`],
     ['max divergence', `${fmt(s.max_divergence_mm)} mm`], ['max kink', `${fmt(s.max_kink_deg)} °`],
-    ['max kink (sharp)', `${fmt(s.max_kink_sharp_deg)} °`], ['max deviation', `${fmt(s.max_deviation_mm)} mm`],
+    ['max kink (sharp)', `${fmt(s.max_kink_sharp_deg)} °`],
+    ['sharp seams', `${s.sharp_seams_marked ?? 0} marked, ${s.sharp_seams_auto ?? 0} found` +
+      (report.thresholds?.sharp_auto_deg != null ? ` above ${report.thresholds.sharp_auto_deg}°` : '')], ['max deviation', `${fmt(s.max_deviation_mm)} mm`],
     ['cost table', esc(report.cost_table.name)],
     ['solve time', ms != null ? `${fmt(ms / 1000, 2)} s` : '–'],
   ];

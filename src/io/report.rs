@@ -72,6 +72,12 @@ pub struct Summary {
     pub max_kink_sharp_deg: f64,
     pub max_deviation_mm: f64,
     pub violations: usize,
+    /// Seams marked sharp in the input, and seams found sharp by `sharp_auto_deg` (not in
+    /// SPEC's example; a report without them reads as 0).
+    #[serde(default)]
+    pub sharp_seams_marked: usize,
+    #[serde(default)]
+    pub sharp_seams_auto: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use glam::{DMat3, DVec3};
 
 use super::report::{MoldEntry, PanelEntry, Report, ReportThresholds, SeamEntry, Summary};
+use crate::geom::layout::SharpSource;
 use crate::molds::MoldType;
 use crate::problem::Problem;
 use crate::quality::metrics::Evaluation;
@@ -96,7 +97,7 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
             }
         })
         .collect();
-    let seams = ev
+    let seams: Vec<SeamEntry> = ev
         .seams
         .iter()
         .map(|s| SeamEntry {
@@ -123,6 +124,8 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
     let total_cost = sol.cost(problem);
     let all_custom_cost = problem.costs.all_custom(sol.panels.len());
     let savings = if all_custom_cost > 0.0 { 1.0 - total_cost / all_custom_cost } else { 0.0 };
+    let sharp_count = |src: SharpSource| seams.iter().filter(|s| s.sharp_source.as_deref() == Some(src.name())).count();
+    let (sharp_seams_marked, sharp_seams_auto) = (sharp_count(SharpSource::Marked), sharp_count(SharpSource::Auto));
     let mut messages = Vec::new();
     if !ev.surface_kinks.is_empty() {
         let worst = ev.surface_kinks.iter().map(|k| k.1).fold(0.0, f64::max);
@@ -164,6 +167,8 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
             max_kink_sharp_deg: ev.max_kink_sharp_deg,
             max_deviation_mm: ev.max_deviation_mm,
             violations: ev.violations,
+            sharp_seams_marked,
+            sharp_seams_auto,
         },
         seconds,
         messages,

@@ -4,6 +4,7 @@
 use glam::{DMat3, DVec3};
 
 use super::metrics::angle_deg;
+use crate::geom::layout::SharpSource;
 use crate::geom::sampling::normal_on_side;
 use crate::io::report::Report;
 use crate::molds::{MoldType, Shape};
@@ -239,6 +240,12 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
     ] {
         if (a - b).abs() > 1e-4 * (1.0 + b.abs()) {
             bad(format!("summary.{name} is {a} but the geometry gives {b}"));
+        }
+    }
+    for (name, source, n) in [("marked", SharpSource::Marked, report.summary.sharp_seams_marked), ("auto", SharpSource::Auto, report.summary.sharp_seams_auto)] {
+        let seams = report.seams.iter().filter(|s| s.sharp_source.as_deref() == Some(source.name())).count();
+        if seams != n {
+            bad(format!("summary.sharp_seams_{name} is {n} but {seams} seam(s) have sharp_source \"{name}\""));
         }
     }
     if report.valid != (out.violations == 0) {

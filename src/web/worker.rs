@@ -31,13 +31,22 @@ pub struct SolveOptions {
     pub costs: Option<CostSpec>,
     pub types: Option<Vec<String>>,
     pub seam_samples: Option<usize>,
-    pub sharp_auto_deg: Option<f64>,
+    /// Absent: the input's own setting; `null`: no crease detection; a number: detect creases
+    /// above it (the page's "find creases" control).
+    #[serde(default, deserialize_with = "present")]
+    pub sharp_auto_deg: Option<Option<f64>>,
     pub seed: Option<u64>,
     /// Warm-start from this session's previous solve when only the kink threshold changed
     /// (the page's slider; sweeps and exports solve cold, so that a sweep point re-solves to
     /// the same paneling).
     #[serde(default)]
     pub warm: bool,
+}
+
+/// A field that is present (`null` included) deserialises to `Some`; an absent one, with
+/// `#[serde(default)]`, stays `None`.
+fn present<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
 }
 
 /// A summary of the loaded input, for the page.
@@ -55,6 +64,8 @@ struct InputSummary<'a> {
     sharp_edges: usize,
     units: &'a str,
     thresholds: crate::io::project::Thresholds,
+    /// The input's crease detection angle (null: off).
+    sharp_auto_deg: Option<f64>,
     costs: &'a CostSpec,
     types: &'a [String],
     has_importance: bool,
@@ -297,7 +308,8 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     if let Some(c) = o.costs { p.costs = c; }
     if let Some(t) = o.types { p.types = t; }
     if let Some(n) = o.seam_samples { p.seam_samples = n; }
-    if o.sharp_auto_deg.is_some() { p.sharp_auto_deg = o.sharp_auto_deg; }
+    // Its range is the project's rule (`Problem::from_project` says what is wrong).
+    if let Some(a) = o.sharp_auto_deg { p.sharp_auto_deg = a; }
     if let Some(s) = o.seed { p.seed = s; }
     Ok(())
 }
@@ -361,6 +373,7 @@ impl Session {
             surface_vertices: p.surface.vertices.len(), surface_triangles: p.surface.triangles.len(),
             layout_vertices: p.layout.vertices.len(), layout_faces: p.layout.faces.len(),
             sharp_edges: p.layout.sharp_edges.len(), units: &p.units, thresholds: p.thresholds,
+            sharp_auto_deg: p.sharp_auto_deg,
             costs: &p.costs, types: &p.types,
             has_importance: p.importance.is_some() || p.importance_values.is_some(),
             presets: [crate::cost::CostTable::glass(), crate::cost::CostTable::metal()],

@@ -5,7 +5,7 @@
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { serve, launch, openPage, openSmall, waitState, canvasStats, flatGridObj as grid, ARTIFACTS, BACKENDS } from './helpers.mjs';
+import { serve, launch, openPage, openSmall, waitState, canvasStats, flatGridObj as grid, foldedInput, ARTIFACTS, BACKENDS } from './helpers.mjs';
 
 const srv = await serve('/app/');
 after(() => srv.close());
@@ -100,6 +100,54 @@ for (const backend of BACKENDS) {
       assert.equal(msg, null);
       await page.waitForFunction(() => window.paneling.report()?.panels.length === 6);
       assert.match(await page.$eval('#input-info', (e) => e.textContent), /took drop-surface\.obj as the surface/);
+      await context.close();
+    });
+
+    test('crease detection from the page: off, a folded sheet is invalid and the page says why; on, the fold is sharp and the paneling valid', async () => {
+      const { page, context } = await openPage(browser, srv, backend, 'example=none');
+      await waitState(page, 'idle,done');
+      const state = () => page.evaluate(() => {
+        const r = window.paneling.report();
+        return { valid: r.valid, auto: r.thresholds.sharp_auto_deg, marked: r.summary.sharp_seams_marked, found: r.summary.sharp_seams_auto, messages: r.messages ?? [] };
+      });
+      await page.evaluate(async ({ surface, layout }) => {
+        await window.paneling.loadFiles([new File([surface], 'fold.obj'), new File([layout], 'fold-layout.obj')]);
+        await window.paneling.solve({});
+      }, foldedInput());
+      assert.equal(await page.$eval('#crease-auto', (e) => e.checked), false, 'off for an input without sharp_auto_deg');
+      // The controls stay put while a solve runs (its progress bar and Cancel button appear in
+      // the header, which must not wrap: a click aimed at a control would land elsewhere).
+      const shift = await page.evaluate(async () => {
+        const top = () => document.getElementById('crease-auto').getBoundingClientRect().top;
+        const idle = top();
+        const p = window.paneling.solve({});
+        const during = top(), state = document.getElementById('status').dataset.state;
+        await p;
+        return { idle, during, state };
+      });
+      assert.equal(shift.state, 'solving');
+      assert.equal(shift.during, shift.idle, 'no layout shift while solving');
+      const off = await state();
+      assert.deepEqual([off.valid, off.auto, off.marked, off.found], [false, null, 0, 0]);
+      assert.ok(off.messages.some((m) => /itself kinks across 2 unmarked seam/.test(m)), off.messages.join(' | '));
+      assert.match(await page.$eval('#stats', (e) => e.textContent), /kinks across 2 unmarked seam/);
+      // Ticking the box re-solves with detection at the angle beside it (20°).
+      await page.check('#crease-auto');
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.sharp_auto_deg === 20);
+      await waitState(page, 'done');
+      const on = await state();
+      assert.deepEqual([on.valid, on.auto, on.marked, on.found], [true, 20, 0, 2]);
+      assert.match(await page.$eval('#stats tr[data-key="sharp seams"]', (e) => e.textContent), /0 marked, 2 found above 20°/);
+      // Above the fold's 33°, nothing is found; unticked, detection is off again.
+      await page.fill('#crease-deg', '40');
+      await page.$eval('#crease-deg', (e) => e.dispatchEvent(new Event('change', { bubbles: true })));
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.sharp_auto_deg === 40);
+      await waitState(page, 'done');
+      assert.deepEqual((({ valid, found }) => [valid, found])(await state()), [false, 0]);
+      await page.uncheck('#crease-auto');
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.sharp_auto_deg === null);
+      await waitState(page, 'done');
+      assert.equal((await state()).valid, false);
       await context.close();
     });
 

@@ -136,6 +136,26 @@ export function smallInput(nu = 4, nv = 3) {
   return { surface: obj(48, 32, true), layout: obj(nu, nv, false) };
 }
 
+/// A 3 × 2 m sheet folded along x = 1.5 (z = 0.3 |x − 1.5|: F turns by 33° there), as OBJ
+/// surface (48 × 32 quads, two triangles each) and layout (4 × 2 quads, the fold along their
+/// middle column edge, so two seams lie on it); nothing marked sharp.
+export function foldedInput() {
+  const obj = (n, m, tri) => {
+    const v = [], f = [];
+    for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) {
+      const x = (3 * i) / n;
+      v.push(`v ${x.toFixed(9)} ${((2 * j) / m).toFixed(9)} ${(0.3 * Math.abs(x - 1.5)).toFixed(9)}`);
+    }
+    const id = (i, j) => j * (n + 1) + i + 1;
+    for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
+      if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+      else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+    }
+    return `${v.join('\n')}\n${f.join('\n')}\n`;
+  };
+  return { surface: obj(48, 32, true), layout: obj(4, 2, false) };
+}
+
 /// Opens the page without an example and loads + solves the small input; returns the page.
 export async function openSmall(browser, srv, backend, query = '') {
   const o = await openPage(browser, srv, backend, `example=none${query ? `&${query}` : ''}`);
