@@ -39,3 +39,24 @@ fn library_glass_and_metal() {
     case("library", "metal");
     case("library", "glass");
 }
+
+/// The seed's Fig. 9: panels restricted to one type (custom still the last resort). Every
+/// segment whose own cylinder (or cone) fits must keep that option in the discrete step at the
+/// strict share; before `depot::own_fallbacks` the cylinders-only façade cost 3007.6 with 257
+/// custom panels against the local fit's 2455.2 with 179.
+#[test]
+fn facade_with_one_curved_type_beats_the_local_fit() {
+    for ty in ["cylinder", "cone"] {
+        let mut p = paneling::datasets::project("facade").expect("dataset");
+        p.types = vec![ty.to_string()];
+        let run = |method| solve(&p, &Options { method }, &mut NoProgress).expect("solve").report;
+        let (local, solver) = (run(Method::Local), run(Method::Solve));
+        let custom = |r: &paneling::io::report::Report| r.summary.panels_by_type.get("custom").copied().unwrap_or(0);
+        eprintln!("facade, {ty} only: solver {:.1} ({} custom), local {:.1} ({} custom)", solver.total_cost, custom(&solver), local.total_cost, custom(&local));
+        assert!(solver.valid && local.valid);
+        assert!(solver.total_cost < local.total_cost, "{ty}: solver {} vs local {}", solver.total_cost, local.total_cost);
+        assert!(custom(&solver) <= custom(&local), "{ty}: every segment the local fit keeps off custom stays off it");
+        let c = check(&Problem::from_project(&p).unwrap(), &solver);
+        assert!(c.ok(), "{ty}: check found {:?}", &c.problems[..c.problems.len().min(5)]);
+    }
+}

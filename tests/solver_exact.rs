@@ -24,6 +24,19 @@ fn cylinder_patch_gives_one_cylinder_mold() {
     assert!((r.molds[0].params["radius"] - 8.0).abs() < 0.01 * 8.0, "radius {}", r.molds[0].params["radius"]);
     assert!(r.summary.max_divergence_mm < 0.5, "div {}", r.summary.max_divergence_mm);
     assert!(r.summary.max_kink_deg < 0.1, "kink {}", r.summary.max_kink_deg);
+    // Every panel's line (what the page draws, as the seed's Fig. 9) runs along the
+    // cylinder's axis (y), on the cylinder, over the panel's height (8 m / 4 rows, less the
+    // interior samples' inset).
+    let axes = r.axis_lines();
+    assert_eq!(axes.len(), r.panels.len());
+    for (_, a, b) in axes {
+        let (a, b) = (glam::DVec3::from_array(a), glam::DVec3::from_array(b));
+        assert!((b - a).normalize().y.abs() > 0.999, "axis {a} → {b}");
+        assert!((b - a).length() > 1.0 && (b - a).length() <= 2.0 + 1e-9, "length {}", (b - a).length());
+        for q in [a, b] {
+            assert!((glam::DVec2::new(q.x, q.z).length() - 8.0).abs() < 0.01, "on the cylinder: {q}");
+        }
+    }
 }
 
 #[test]
@@ -76,4 +89,14 @@ fn cone_patch_gives_one_cone_mold() {
     assert_eq!(r.molds.len(), 1, "molds {:?}", r.summary.molds_by_type);
     assert_eq!(r.molds[0].kind, "cone");
     assert!((r.molds[0].params["half_angle_deg"] - 0.5f64.to_degrees()).abs() < 0.5, "{:?}", r.molds[0].params);
+    // Every panel's line is a ruling of the cone: it points at the apex (the origin), and
+    // lies on the panel (within the fit's error).
+    let axes = r.axis_lines();
+    assert_eq!(axes.len(), r.panels.len());
+    for (_, a, b) in axes {
+        let (a, b) = (glam::DVec3::from_array(a), glam::DVec3::from_array(b));
+        assert!((b - a).normalize().dot(a.normalize()).abs() > 0.999, "ruling {a} → {b}");
+        let on_cone = |q: glam::DVec3| (q.truncate().length() - q.z * 0.5f64.tan()).abs();
+        assert!(on_cone(a) < 0.01 && on_cone(b) < 0.01, "{} {}", on_cone(a), on_cone(b));
+    }
 }

@@ -350,7 +350,7 @@ function autosave({ now = false } = {}) {
       input: app.worker.input,
       inputSummary: app.inputSummary,
       options: uiOptions(),
-      mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked,
+      mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked, axes: $('show-axes').checked,
       camera: v ? v.camera() : null,
       result: app.shown ? {
         // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
@@ -375,6 +375,7 @@ async function restore(saved) {
   $('color-mode').value = saved.mode ?? 'type';
   $('show-ghost').checked = !!saved.ghost;
   $('show-seams').checked = saved.seams !== false;
+  $('show-axes').checked = !!saved.axes;
   applyViewToggles();
   app.compared = saved.compared ?? null;
   renderCompare($('compare-table'), app.compared?.rows);
@@ -395,6 +396,7 @@ function applyViewToggles() {
   app.view.setMode($('color-mode').value);
   app.view.setGhost($('show-ghost').checked);
   app.view.setSeams($('show-seams').checked);
+  app.view.setAxes($('show-axes').checked);
   ui.renderLegend($('legend'), app.view);
 }
 
@@ -424,7 +426,7 @@ function wire() {
   $('sweep').addEventListener('click', () => sweep().catch(() => {}));
   $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
-  for (const id of ['color-mode', 'show-ghost', 'show-seams']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
+  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
   $('panel-info').addEventListener('click', (e) => {
     if (e.target.classList.contains('close')) { $('panel-info').hidden = true; app.view?.setSelected(-1); }

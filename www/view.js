@@ -80,6 +80,7 @@ export class View {
     this.geometry = g;
     this.thresholds = thresholds ?? report.thresholds;
     this.v.set_panels(g.positions, g.normals, g.indices, g.triPanel, g.seamLines, g.seamSharp);
+    this.v.set_axes(g.axisLines ?? new Float32Array());
     this.setSurface(g);
     if (fit) this.fit();
     this.applyMode();
@@ -90,6 +91,7 @@ export class View {
     this.report = null;
     this.geometry = null;
     this.v.set_panels(new Float32Array(), new Float32Array(), new Uint32Array(), new Uint32Array(), new Float32Array(), new Uint8Array());
+    this.v.set_axes(new Float32Array());
     this.setSurface(g);
     this.fit();
   }
@@ -140,6 +142,8 @@ export class View {
   setSelected(id) { this.v.set_selected(id); this.requestRender(); }
   setGhost(on) { this.v.set_ghost(on); this.requestRender(); }
   setSeams(on) { this.v.set_seams(on); this.requestRender(); }
+  /// The cylinder and cone panels' axes, in magenta (the seed's Fig. 9).
+  setAxes(on) { this.v.set_show_axes(on); this.requestRender(); }
   camera() { return Array.from(this.v.camera()); }
   setCamera(c) { if (c?.length === 6) { this.v.set_camera(new Float32Array(c)); this.requestRender(); } }
 

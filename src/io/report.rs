@@ -119,6 +119,36 @@ impl Report {
         Ok(r)
     }
 
+    /// The straight line of every cylinder and cone panel (the seed's Fig. 9 draws the
+    /// cylinders' axis directions), as a segment in world coordinates lying on the panel: the
+    /// ruling through the interior point nearest the panel's centroid — parallel to the axis
+    /// on a cylinder (the mold's y axis turned by the panel's rotation), through the apex on a
+    /// cone — as long as the panel is along it. Panels of other types, or without interior
+    /// points, have none. Returns (panel id, start, end).
+    pub fn axis_lines(&self) -> Vec<(usize, [f64; 3], [f64; 3])> {
+        use glam::DVec3;
+        let mut out = Vec::new();
+        for (p, pts) in self.panels.iter().zip(&self.interior_points) {
+            let pts: Vec<DVec3> = pts.iter().map(|&q| DVec3::from_array(q)).collect();
+            if pts.is_empty() {
+                continue;
+            }
+            let centroid = pts.iter().sum::<DVec3>() / pts.len() as f64;
+            let mid = pts.iter().copied().min_by(|a, b| a.distance_squared(centroid).total_cmp(&b.distance_squared(centroid))).expect("not empty");
+            let r = &p.rotation;
+            let dir = match p.kind.as_str() {
+                "cylinder" => DVec3::new(r[0][1], r[1][1], r[2][1]),
+                // The apex is the mold's origin, placed at the translation.
+                "cone" => mid - DVec3::from_array(p.translation),
+                _ => continue,
+            }
+            .normalize_or_zero();
+            let (lo, hi) = pts.iter().map(|&q| (q - mid).dot(dir)).fold((0.0f64, 0.0f64), |(l, h), t| (l.min(t), h.max(t)));
+            out.push((p.id, (mid + lo * dir).to_array(), (mid + hi * dir).to_array()));
+        }
+        out
+    }
+
     /// What the panels on the given segments cost: each one's panel cost plus an equal share
     /// of its mold's cost (a custom panel pays its whole mold, a shared mold is split among
     /// its panels). Over all segments this is `total_cost`.

@@ -31,6 +31,8 @@ pub struct ViewState {
     pub selected: i32,
     pub ghost: bool,
     pub seams: bool,
+    /// The cylinder and cone panels' axes (the seed's Fig. 9).
+    pub axes: bool,
     pub zebra_stripes: f32,
 }
 
@@ -81,6 +83,7 @@ pub struct Renderer {
     panels: Option<PanelBuffers>,
     ghost: Option<GhostBuffers>,
     lines: Option<(wgpu::Buffer, u32)>,
+    axes: Option<(wgpu::Buffer, u32)>,
     cpu: CpuMesh,
     pub camera: Camera,
     pub view: ViewState,
@@ -169,8 +172,8 @@ impl Renderer {
         camera.aspect = config.width as f32 / config.height as f32;
         Ok(Renderer {
             device, queue, surface, max_dim, backend, srgb: format.is_srgb(), depth, uniforms, bind, pipes,
-            panels: None, ghost: None, lines: None, cpu: CpuMesh::default(), camera,
-            view: ViewState { mode: Mode::Colour, range: (0.0, 1.0), selected: -1, ghost: false, seams: true, zebra_stripes: 24.0 },
+            panels: None, ghost: None, lines: None, axes: None, cpu: CpuMesh::default(), camera,
+            view: ViewState { mode: Mode::Colour, range: (0.0, 1.0), selected: -1, ghost: false, seams: true, axes: false, zebra_stripes: 24.0 },
             frames: 0, config,
         })
     }
@@ -232,6 +235,14 @@ impl Renderer {
         self.lines = (!lv.is_empty()).then(|| (self.buf("lines", bytes(&lv), wgpu::BufferUsages::VERTEX), (lv.len() / 7) as u32));
         self.cpu = CpuMesh { positions: positions.to_vec(), indices: indices.to_vec(), tri_panel: tri_panel.to_vec(), vertex_panel };
         self.view.selected = -1;
+    }
+
+    /// Uploads the panels' axis segments (two xyz points each, relative to the model centre),
+    /// drawn in magenta when [`ViewState::axes`] is on.
+    pub fn set_axes(&mut self, axis_lines: &[f32]) {
+        const MAGENTA: [f32; 4] = [0.85, 0.1, 0.85, 1.0];
+        let lv: Vec<f32> = axis_lines.chunks_exact(3).flat_map(|p| p.iter().chain(&MAGENTA).copied()).collect();
+        self.axes = (!lv.is_empty()).then(|| (self.buf("axes", bytes(&lv), wgpu::BufferUsages::VERTEX), (lv.len() / 7) as u32));
     }
 
     /// Uploads the reference surface (the ghost).
@@ -333,6 +344,11 @@ impl Renderer {
                 pass.draw_indexed(0..p.count, 0, 0..1);
             }
             if let (true, Some((b, n))) = (self.view.seams, &self.lines) {
+                pass.set_pipeline(&self.pipes.lines);
+                pass.set_vertex_buffer(0, b.slice(..));
+                pass.draw(0..*n, 0..1);
+            }
+            if let (true, Some((b, n))) = (self.view.axes, &self.axes) {
                 pass.set_pipeline(&self.pipes.lines);
                 pass.set_vertex_buffer(0, b.slice(..));
                 pass.draw(0..*n, 0..1);

@@ -166,6 +166,8 @@ pub fn search(
     for prep in preps {
         let t = Stopwatch::start();
         let mut cands: Vec<Candidate> = registered.iter().filter_map(|c| judged(problem, prep, c)).collect();
+        let own = own_fallbacks(prep, &cands);
+        cands.extend(own);
         add("judge", t);
         progress.report("discrete", 0.6);
         let t = Stopwatch::start();
@@ -191,6 +193,36 @@ pub fn search(
         out.push(to_paneling(problem, prep, &cands, &assignment));
     }
     Ok(out)
+}
+
+/// For every segment whose own fit of a type is acceptable at `prep`'s share but that no
+/// candidate of that type covers there, that own fit as a candidate covering the segment
+/// alone. Candidates are registered at the wide candidate share; re-judged at a round's
+/// stricter one, a candidate that took a segment's own fit's place (merged into it in signature
+/// space, see [`candidates`]) can lose that segment, which then had only custom left: on
+/// `facade` with cylinders only, 257 custom panels (3007.6) where the local-fit baseline had
+/// 179 (2455.2). With these, every choice of the local-fit baseline stays open to the
+/// discrete step.
+fn own_fallbacks(prep: &Prepared, cands: &[Candidate]) -> Vec<Candidate> {
+    let nt = prep.types.len();
+    let mut covered = vec![vec![false; nt]; prep.fits.len()];
+    for c in cands {
+        for (f, _, b) in &c.covers {
+            covered[*f][c.type_index] |= *b <= 1.0;
+        }
+    }
+    let mut out = Vec::new();
+    for (f, sf) in prep.fits.iter().enumerate() {
+        for (ti, t) in prep.types.iter().enumerate() {
+            if *t == MoldType::Plane || covered[f][ti] || sf.bad[ti] > 1.0 {
+                continue;
+            }
+            if let Some(fit) = &sf.fits[ti] {
+                out.push(Candidate { shape: fit.shape.clone(), type_index: ti, sig: sf.sigs[ti], covers: vec![(f, fit.motion, sf.bad[ti])] });
+            }
+        }
+    }
+    out
 }
 
 /// The candidate with only the pairs it covers at `prep`'s thresholds (None if none).

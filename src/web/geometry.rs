@@ -43,6 +43,8 @@ pub struct RenderGeometry {
     pub seam_lines: Vec<f32>,
     /// 1 where the segment belongs to a sharp seam.
     pub seam_sharp: Vec<u8>,
+    /// The cylinder and cone panels' axes ([`Report::axis_lines`]): two xyz points each.
+    pub axis_lines: Vec<f32>,
     /// Per-vertex fields: divergence (mm), kink (deg), deviation (mm), importance (0..1, empty
     /// when the project has no importance).
     pub fields: Vec<(&'static str, Vec<f32>)>,
@@ -188,6 +190,10 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
             g.seam_sharp.push(s.sharp as u8);
         }
     }
+    for (_, a, b) in report.axis_lines() {
+        push3(&mut g.axis_lines, DVec3::from_array(a) - c);
+        push3(&mut g.axis_lines, DVec3::from_array(b) - c);
+    }
     // Sorted, so the page draws the cumulative histograms without sorting on its main thread.
     g.sample_divergence.sort_by(f32::total_cmp);
     g.sample_kink.sort_by(f32::total_cmp);
@@ -248,6 +254,7 @@ impl RenderGeometry {
         set(&o, "triPanel", &Uint32Array::from(&self.tri_panel[..]));
         set(&o, "seamLines", &Float32Array::from(&self.seam_lines[..]));
         set(&o, "seamSharp", &Uint8Array::from(&self.seam_sharp[..]));
+        set(&o, "axisLines", &Float32Array::from(&self.axis_lines[..]));
         let f = Object::new();
         for (name, v) in &self.fields {
             set(&f, name, &Float32Array::from(&v[..]));

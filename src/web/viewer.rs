@@ -68,6 +68,13 @@ impl Viewer {
     pub fn set_seams(&mut self, on: bool) {
         self.r.view.seams = on;
     }
+    /// The cylinder and cone panels' axes: two xyz points per segment, relative to the centre.
+    pub fn set_axes(&mut self, axis_lines: &[f32]) {
+        self.r.set_axes(axis_lines);
+    }
+    pub fn set_show_axes(&mut self, on: bool) {
+        self.r.view.axes = on;
+    }
     pub fn set_zebra_stripes(&mut self, n: f32) {
         self.r.view.zebra_stripes = n;
     }

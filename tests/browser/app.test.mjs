@@ -290,6 +290,14 @@ for (const backend of BACKENDS) {
     test('colour modes, legend with units, panel picking', async () => {
       const { page, context } = await small();
       const base = await canvasStats(page);
+      // The axes toggle draws each cylinder panel's axis in magenta (the seed's Fig. 9).
+      await page.check('#show-axes');
+      await page.waitForTimeout(100);
+      const axes = await canvasStats(page, `${ARTIFACTS}/${backend}-axes.png`);
+      assert.ok(axes.magenta > base.magenta + 20, `axes drawn: ${base.magenta} → ${axes.magenta} magenta samples`);
+      await page.uncheck('#show-axes');
+      await page.waitForTimeout(100);
+      assert.ok((await canvasStats(page)).magenta < base.magenta + 5, 'and hidden again');
       await page.selectOption('#color-mode', 'divergence');
       assert.match(await page.$eval('#legend', (e) => e.textContent), /divergence.*mm/s);
       await page.selectOption('#color-mode', 'kink');

@@ -93,14 +93,16 @@ export async function canvasStats(page, file) {
     g.drawImage(img, 0, 0);
     const d = g.getImageData(0, 0, img.width, img.height).data;
     const colours = new Set();
-    let s = 0, s2 = 0, n = 0;
+    let s = 0, s2 = 0, n = 0, magenta = 0;
     for (let i = 0; i < d.length; i += 16) {
       const l = 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
       s += l; s2 += l * l; n++;
+      if (d[i] > 170 && d[i + 1] < 90 && d[i + 2] > 170) magenta++;
       colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
     }
     const mean = s / n;
-    return { width: img.width, height: img.height, colours: colours.size, variance: s2 / n - mean * mean, mean };
+    // magenta: sampled pixels of the axes' colour (view.js setAxes).
+    return { width: img.width, height: img.height, colours: colours.size, variance: s2 / n - mean * mean, mean, magenta };
   }, png.toString('base64'));
 }
 
