@@ -50,7 +50,7 @@ pub struct DepotSettings {
     pub warm_refit_rounds: usize,
     /// The relaxed rounds of `schedule` run only on layouts of at most this many segments:
     /// each costs as much as the strict round, and they won only on small layouts (the Fig. 7
-    /// strip: 3 molds at a 0.95° max kink instead of 1.6°), never on the built-in datasets.
+    /// strip: 3 molds at a 1.10° max kink at a 1.25° threshold, without them 1.54° at 2°), never on the built-in datasets.
     pub relaxed_max_segments: usize,
 }
 
