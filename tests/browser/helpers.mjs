@@ -106,8 +106,6 @@ export async function canvasStats(page, file) {
   }, png.toString('base64'));
 }
 
-/// A small curved input that solves in well under a second: a cylindrical patch (radius 3 m,
-/// 1.2 rad × 2 m) as a triangle surface, and a `nu` × `nv` quad layout on it. OBJ text.
 /** OBJ text of a flat 2 m × 2 m square of n × n quads at z = 0 (each quad as two triangles when
  * `tri`). */
 export function flatGridObj(n, tri) {
@@ -121,41 +119,32 @@ export function flatGridObj(n, tri) {
   return [...v, ...f].join('\n') + '\n';
 }
 
+/// OBJ text of an `n` × `m` grid of quads (each as two triangles when `tri`) over the unit
+/// square mapped by `at(u, v)` → [x, y, z].
+function gridObj(n, m, tri, at) {
+  const v = [], f = [];
+  for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) v.push(`v ${at(i / n, j / m).map((x) => x.toFixed(9)).join(' ')}`);
+  const id = (i, j) => j * (n + 1) + i + 1;
+  for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
+    if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+    else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+  }
+  return `${v.join('\n')}\n${f.join('\n')}\n`;
+}
+
+/// A small curved input that solves in well under a second: a cylindrical patch (radius 3 m,
+/// 1.2 rad × 2 m) as a triangle surface, and a `nu` × `nv` quad layout on it. OBJ text.
 export function smallInput(nu = 4, nv = 3) {
-  const obj = (n, m, tri) => {
-    const v = [], f = [];
-    for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) {
-      const a = -0.6 + (1.2 * i) / n;
-      v.push(`v ${(3 * Math.sin(a)).toFixed(9)} ${((2 * j) / m).toFixed(9)} ${(3 * Math.cos(a) - 3).toFixed(9)}`);
-    }
-    const id = (i, j) => j * (n + 1) + i + 1;
-    for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
-      if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-      else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-    }
-    return `${v.join('\n')}\n${f.join('\n')}\n`;
-  };
-  return { surface: obj(48, 32, true), layout: obj(nu, nv, false) };
+  const at = (u, v) => { const a = -0.6 + 1.2 * u; return [3 * Math.sin(a), 2 * v, 3 * Math.cos(a) - 3]; };
+  return { surface: gridObj(48, 32, true, at), layout: gridObj(nu, nv, false, at) };
 }
 
 /// A 3 × 2 m sheet folded along x = 1.5 (z = 0.3 |x − 1.5|: F turns by 33° there), as OBJ
 /// surface (48 × 32 quads, two triangles each) and layout (4 × 2 quads, the fold along their
 /// middle column edge, so two seams lie on it); nothing marked sharp.
 export function foldedInput() {
-  const obj = (n, m, tri) => {
-    const v = [], f = [];
-    for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) {
-      const x = (3 * i) / n;
-      v.push(`v ${x.toFixed(9)} ${((2 * j) / m).toFixed(9)} ${(0.3 * Math.abs(x - 1.5)).toFixed(9)}`);
-    }
-    const id = (i, j) => j * (n + 1) + i + 1;
-    for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
-      if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-      else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
-    }
-    return `${v.join('\n')}\n${f.join('\n')}\n`;
-  };
-  return { surface: obj(48, 32, true), layout: obj(4, 2, false) };
+  const at = (u, v) => [3 * u, 2 * v, 0.3 * Math.abs(3 * u - 1.5)];
+  return { surface: gridObj(48, 32, true, at), layout: gridObj(4, 2, false, at) };
 }
 
 /// Opens the page without an example and loads + solves the small input; returns the page.
