@@ -134,9 +134,9 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
             format!("({}, {}) {:.2}°", v[0], v[1], a)
         }).collect();
         messages.push(format!(
-            "the reference surface itself kinks across {} unmarked seam(s), up to {:.2}°: {}{}; no paneling can meet the kink threshold there — mark them sharp or set sharp_auto_deg (e.g. --sharp-auto-deg {:.0})",
+            "the reference surface itself kinks across {} unmarked seam(s), up to {:.2}°: {}{}; no paneling can meet the kink threshold there — mark them sharp or detect creases above {a:.0}° (--sharp-auto-deg {a:.0}; in the page, \"creases above\")",
             ev.surface_kinks.len(), worst, list.join(", "), if ev.surface_kinks.len() > 10 { ", …" } else { "" },
-            (worst * 0.5).max(problem.thresholds.kink_deg * 2.0).ceil()
+            a = (worst * 0.5).max(problem.thresholds.kink_deg * 2.0).ceil()
         ));
     }
     Report {
