@@ -32,7 +32,7 @@ pub struct SolveOptions {
     pub types: Option<Vec<String>>,
     pub seam_samples: Option<usize>,
     /// Absent: the input's own setting; `null`: no crease detection; a number: detect creases
-    /// above it (the page's "find creases" control).
+    /// above it (the page's "creases above" control).
     #[serde(default, deserialize_with = "present")]
     pub sharp_auto_deg: Option<Option<f64>>,
     pub seed: Option<u64>,
