@@ -60,3 +60,18 @@ fn facade_with_one_curved_type_beats_the_local_fit() {
         assert!(c.ok(), "{ty}: check found {:?}", &c.problems[..c.problems.len().min(5)]);
     }
 }
+
+/// The k-means baselines (the seed's Fig. 7 b, c) place each panel where its segment is, on
+/// its cluster's radius: their divergence shows the shared radius's misfit, not a lost
+/// placement. Registering from the segment's own-fit motion alone left the radius difference
+/// as an offset, and on `facade` a near-flat cluster of huge radius put panels 111 m away.
+#[test]
+fn kmeans_baselines_keep_every_panel_at_its_segment() {
+    use paneling::solve::baseline::KMeansOn;
+    let p = paneling::datasets::project("facade").expect("dataset");
+    for on in [KMeansOn::Radius, KMeansOn::Curvature] {
+        let r = solve(&p, &Options { method: Method::KMeans { k: 3, on } }, &mut NoProgress).expect("solve").report;
+        assert!(r.summary.max_divergence_mm < 100.0, "{on:?}: max divergence {} mm", r.summary.max_divergence_mm);
+        assert!(r.summary.max_deviation_mm < 100.0, "{on:?}: max deviation {} mm", r.summary.max_deviation_mm);
+    }
+}

@@ -111,8 +111,10 @@ pub fn kmeans(problem: &Problem, prep: &Prepared, k: usize, on: KMeansOn) -> Pan
         }
         for (j, &f) in idx.iter().enumerate() {
             let shape = &molds[label[j]].shape;
-            let init = ti.and_then(|ti| prep.fits[f].fits[ti].as_ref()).map(|x| &x.motion);
-            if let Some(r) = register(shape, &samples(problem, f), init) {
+            let s = samples(problem, f);
+            let own = ti.and_then(|ti| prep.fits[f].fits[ti].as_ref()).expect("clustered segments have a cylinder fit");
+            let init = resized_start(&own.motion, own.shape.params[0], shape.params[0], s.points);
+            if let Some(r) = register(shape, &s, Some(&init)) {
                 panels[f] = Some(Panel { segment: f, mold: label[j], motion: r.motion });
             }
         }
@@ -130,6 +132,18 @@ pub fn kmeans(problem: &Problem, prep: &Prepared, k: usize, on: KMeansOn) -> Pan
     let mut p = Paneling { molds, panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(), curve_points: None };
     p.compact();
     p
+}
+
+/// A start for placing a segment on a cylinder of radius `to` from its own fit (radius
+/// `from`, `motion`): the own motion shifted along the mold's radial direction through the
+/// panel's centre, so the panel keeps its place and only the curvature differs. The own motion
+/// alone leaves the radius difference as an offset (on `facade`, k-means' near-flat cluster
+/// mold of a huge radius put panels kilometres away, beyond the registration's reach).
+fn resized_start(motion: &Motion, from: f64, to: f64, points: &[glam::DVec3]) -> Motion {
+    let inv = motion.inverse();
+    let centre = points.iter().map(|&p| inv.to_world(p)).sum::<glam::DVec3>() / points.len().max(1) as f64;
+    let radial = glam::DVec3::new(centre.x, 0.0, centre.z).normalize_or_zero();
+    Motion { rotation: motion.rotation, translation: motion.translation + motion.rotation * ((from - to) * radial) }
 }
 
 #[cfg(test)]
