@@ -70,8 +70,31 @@ fn kmeans_baselines_keep_every_panel_at_its_segment() {
     use paneling::solve::baseline::KMeansOn;
     let p = paneling::datasets::project("facade").expect("dataset");
     for on in [KMeansOn::Radius, KMeansOn::Curvature] {
-        let r = solve(&p, &Options { method: Method::KMeans { k: 3, on } }, &mut NoProgress).expect("solve").report;
+        let r = solve(&p, &Options { method: Method::KMeans { k: 3, on, repair: false } }, &mut NoProgress).expect("solve").report;
         assert!(r.summary.max_divergence_mm < 100.0, "{on:?}: max divergence {} mm", r.summary.max_divergence_mm);
         assert!(r.summary.max_deviation_mm < 100.0, "{on:?}: max deviation {} mm", r.summary.max_deviation_mm);
+    }
+}
+
+/// k-means at the solver's thresholds (`--repair`: the guarantee makes it valid) costs more than
+/// the solver, with every type and with cylinders only (the seed's Fig. 9 setting), for 3, 10
+/// and 30 molds.
+#[test]
+fn repaired_kmeans_costs_more_than_the_solver() {
+    use paneling::solve::baseline::KMeansOn;
+    for types in [None, Some(vec!["cylinder".to_string()])] {
+        let mut p = paneling::datasets::project("facade").expect("dataset");
+        if let Some(t) = types.clone() {
+            p.types = t;
+        }
+        let solver = solve(&p, &Options { method: Method::Solve }, &mut NoProgress).expect("solve").report;
+        for k in [3, 10, 30] {
+            for on in [KMeansOn::Radius, KMeansOn::Curvature] {
+                let r = solve(&p, &Options { method: Method::KMeans { k, on, repair: true } }, &mut NoProgress).expect("solve").report;
+                eprintln!("facade {types:?}: k-means {on:?} k={k} repaired {:.1} (valid {}), solver {:.1}", r.total_cost, r.valid, solver.total_cost);
+                assert!(r.valid, "{types:?} {on:?} {k}: repaired k-means is valid");
+                assert!(r.total_cost > solver.total_cost, "{types:?} {on:?} {k}: k-means {} vs solver {}", r.total_cost, solver.total_cost);
+            }
+        }
     }
 }

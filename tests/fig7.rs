@@ -20,8 +20,8 @@ fn run(p: &paneling::io::project::Project, method: Method) -> Report {
 #[test]
 fn kmeans_curvature_beats_radius_and_solver_beats_both_with_three_molds() {
     let p = toy();
-    let by_radius = run(&p, Method::KMeans { k: 3, on: KMeansOn::Radius });
-    let by_curv = run(&p, Method::KMeans { k: 3, on: KMeansOn::Curvature });
+    let by_radius = run(&p, Method::KMeans { k: 3, on: KMeansOn::Radius, repair: false });
+    let by_curv = run(&p, Method::KMeans { k: 3, on: KMeansOn::Curvature, repair: false });
     assert_eq!(by_radius.molds.len(), 3);
     assert_eq!(by_curv.molds.len(), 3);
     let (kr, kc) = (by_radius.summary.max_kink_deg, by_curv.summary.max_kink_deg);

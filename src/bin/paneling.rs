@@ -32,6 +32,10 @@ enum Cmd {
         /// Number of molds for the k-means baselines.
         #[arg(long, default_value_t = 3)]
         molds: usize,
+        /// k-means: make the result valid with the solver's guarantee (violating panels move
+        /// up the type ladder, finally to custom), so its cost compares with the solver's.
+        #[arg(long)]
+        repair: bool,
         /// pq: add the conical condition (angle sums at interior valence-4 vertices).
         #[arg(long)]
         conical: bool,
@@ -341,11 +345,11 @@ impl InputArgs {
 fn run(cli: Cli) -> Result<(), Fail> {
     match cli.cmd {
         Cmd::Solve(a) => run_solve(&a, Run::Solver(Method::Solve)),
-        Cmd::Baseline { method, molds, conical, refine, args } => match method.as_str() {
+        Cmd::Baseline { method, molds, repair, conical, refine, args } => match method.as_str() {
             "custom" => run_solve(&args, Run::Solver(Method::Custom)),
             "local" => run_solve(&args, Run::Solver(Method::Local)),
-            "kmeans-radius" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Radius })),
-            "kmeans-curvature" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Curvature })),
+            "kmeans-radius" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Radius, repair })),
+            "kmeans-curvature" => run_solve(&args, Run::Solver(Method::KMeans { k: molds, on: KMeansOn::Curvature, repair })),
             "pq" => run_solve(&args, Run::PlanarQuads { conical }),
             "strips" => run_solve(&args, Run::Strips { refine }),
             other => Err(Fail(2, format!("unknown baseline method {other:?} (custom, local, kmeans-radius, kmeans-curvature, pq, strips)"))),

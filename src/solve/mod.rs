@@ -49,8 +49,10 @@ pub enum Method {
     Custom,
     /// Each segment the cheapest type whose own local fit is acceptable, own molds.
     Local,
-    /// K cylinder molds from k-means on radius or curvature.
-    KMeans { k: usize, on: baseline::KMeansOn },
+    /// K cylinder molds from k-means on radius or curvature; with `repair`, made valid by the
+    /// solver's guarantee (violating panels move up the type ladder, finally to custom), so
+    /// that its cost compares with the solver's at the same thresholds.
+    KMeans { k: usize, on: baseline::KMeansOn, repair: bool },
 }
 
 /// Solver options that are not part of the project.
@@ -144,7 +146,13 @@ pub fn solve_problem_warm(
                     upgrade::guarantee(problem, Some(&prep), &mut p);
                     p
                 }
-                Method::KMeans { k, on } => baseline::kmeans(problem, &prep, k, on),
+                Method::KMeans { k, on, repair } => {
+                    let mut p = baseline::kmeans(problem, &prep, k, on);
+                    if repair {
+                        upgrade::guarantee(problem, Some(&prep), &mut p);
+                    }
+                    p
+                }
                 _ => {
                     lap("fit", &mut seconds);
                     let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
@@ -280,6 +288,9 @@ fn schedule(
             p = q;
         }
         seconds_add(seconds, "continuous", t.seconds());
+        let t = Stopwatch::start();
+        upgrade::downgrade(problem, prep, &mut p);
+        seconds_add(seconds, "guarantee", t.seconds());
         let c = p.cost(problem);
         if round == 0 {
             strict_repair = c - planned;
