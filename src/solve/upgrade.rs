@@ -8,6 +8,9 @@
 //! cannot meet an analytic neighbour planned against the smooth reference, that neighbour
 //! takes the fit that does meet it instead of turning custom and passing the problem on.
 //! Only the changed panels and their neighbours are re-checked between rounds.
+//!
+//! Its counterpart, [`downgrade`], runs on the valid result the other way: panels on molds of
+//! their own move down to cheaper own fits wherever their neighbours as they stand allow it.
 
 use crate::molds::{MoldType, Motion};
 use crate::problem::Problem;
@@ -59,27 +62,35 @@ pub fn guarantee(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling) {
 /// by type order) that does not violate against its current neighbours, else custom.
 fn rechoose(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling, i: usize) {
     let seg = p.panels[i].segment;
-    // (cost, type index, fit): the acceptable fits, cheapest first.
-    let mut options = Vec::new();
-    if let Some(prep) = prep {
-        for (ti, t) in prep.types.iter().enumerate() {
-            if let Some(fit) = prep.fits[seg].fits[ti].as_ref().filter(|_| prep.fits[seg].bad[ti] <= 1.0) {
-                options.push((problem.costs.own_mold(t.name()), ti, fit));
-            }
-        }
-        options.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let taken = prep.is_some_and(|prep| take_own_fit(problem, prep, p, i, |ti, _| prep.fits[seg].bad[ti] <= 1.0));
+    if !taken {
+        set_custom(p, i);
     }
+}
+
+/// Panel `i` takes the cheapest of its segment's own fits (by mold + panel cost, ties by type
+/// order) that `keep(type index, cost)` allows and with which it does not violate against its
+/// current neighbours, on a mold of its own; true when one was taken (else `p` is unchanged).
+fn take_own_fit(problem: &Problem, prep: &Prepared, p: &mut Paneling, i: usize, keep: impl Fn(usize, f64) -> bool) -> bool {
+    let seg = p.panels[i].segment;
+    let mut options: Vec<(f64, usize)> = (0..prep.types.len())
+        .filter(|&ti| prep.fits[seg].fits[ti].is_some())
+        .map(|ti| (problem.costs.own_mold(prep.types[ti].name()), ti))
+        .filter(|&(c, ti)| keep(ti, c))
+        .collect();
+    options.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let before = p.panels[i].clone();
-    for (_, _, fit) in options {
+    for (_, ti) in options {
+        let fit = prep.fits[seg].fits[ti].as_ref().expect("filtered");
         p.molds.push(Mold { shape: fit.shape.clone() });
         p.panels[i] = Panel { segment: seg, mold: p.molds.len() - 1, motion: fit.motion };
         if !panel_violates(problem, p, i) {
-            return;
+            return true;
         }
         p.molds.pop();
         p.panels[i] = before.clone();
     }
-    set_custom(p, i);
+    false
 }
 
 /// The guarantee's counterpart, on a valid paneling: every panel on a mold of its own (custom
@@ -92,30 +103,9 @@ fn rechoose(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling, i: usi
 pub fn downgrade(problem: &Problem, prep: &Prepared, p: &mut Paneling) {
     let reuse = p.reuse();
     for i in 0..p.panels.len() {
-        if reuse[p.panels[i].mold] != 1 {
-            continue;
-        }
-        let now = problem.costs.own_mold(p.panel_kind(i).name());
-        let seg = p.panels[i].segment;
-        let mut options: Vec<(f64, usize)> = prep
-            .types
-            .iter()
-            .enumerate()
-            .filter(|(ti, _)| prep.fits[seg].fits[*ti].is_some())
-            .map(|(ti, t)| (problem.costs.own_mold(t.name()), ti))
-            .filter(|(c, _)| *c < now - 1e-12)
-            .collect();
-        options.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let before = p.panels[i].clone();
-        for (_, ti) in options {
-            let fit = prep.fits[seg].fits[ti].as_ref().expect("filtered");
-            p.molds.push(Mold { shape: fit.shape.clone() });
-            p.panels[i] = Panel { segment: seg, mold: p.molds.len() - 1, motion: fit.motion };
-            if !panel_violates(problem, p, i) {
-                break;
-            }
-            p.molds.pop();
-            p.panels[i] = before.clone();
+        if reuse[p.panels[i].mold] == 1 {
+            let now = problem.costs.own_mold(p.panel_kind(i).name());
+            take_own_fit(problem, prep, p, i, |_, c| c < now - 1e-12);
         }
     }
     p.compact();
