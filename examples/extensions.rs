@@ -56,21 +56,17 @@ fn verified(problem: &Problem, r: &Report) -> bool {
     c.problems.is_empty() && c.violations == r.summary.violations
 }
 
-/// The panels next to a sharp seam of `problem` (segment ids).
-fn crease_panels(problem: &Problem) -> BTreeSet<usize> {
-    problem.layout.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect()
-}
-
 /// The tower at its own divergence threshold and at a looser 10 mm, where the kink binds.
 fn tower() {
     let d = paneling::datasets::generate("tower").expect("tower");
+    let crease = Problem::from_project(&d.to_project()).expect("valid project").layout.faces_along_sharp_edges();
     for divergence in [d.divergence_mm, 10.0] {
-        tower_at(&d, divergence);
+        tower_at(&d, &crease, divergence);
     }
 }
 
-fn tower_at(d: &paneling::datasets::Dataset, divergence: f64) {
-    let crease = crease_panels(&Problem::from_project(&d.to_project()).expect("valid project"));
+/// The tower's table at one divergence threshold; `crease` holds the segments next to its line.
+fn tower_at(d: &paneling::datasets::Dataset, crease: &BTreeSet<usize>, divergence: f64) {
     let on_crease = |f: usize| crease.contains(&f);
     println!("**tower**, glass costs, divergence {divergence} mm, deviation {} mm ({} panels)\n", d.deviation_mm, d.layout.faces.len());
     println!(

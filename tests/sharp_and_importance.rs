@@ -75,7 +75,7 @@ fn crease_detection_finds_exactly_the_marked_line_on_tower() {
 fn tower_with_its_sharp_line_is_valid_at_1_and_3_degrees_and_its_crease_panels_cost_far_less_than_smooth() {
     let sharp = paneling::datasets::project("tower").unwrap();
     let pm = Problem::from_project(&sharp).unwrap();
-    let crease: Vec<usize> = pm.layout.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect();
+    let crease = pm.layout.faces_along_sharp_edges();
     let on_crease = |f: usize| crease.contains(&f);
     for kink in [1.0, 3.0] {
         let mut s = sharp.clone();

@@ -152,6 +152,11 @@ impl Layout {
         self.edges.iter().enumerate().filter(|(_, e)| e.is_seam())
     }
 
+    /// The faces next to a sharp edge (each once, ascending).
+    pub fn faces_along_sharp_edges(&self) -> std::collections::BTreeSet<usize> {
+        self.edges.iter().filter(|e| e.sharp.is_some()).flat_map(|e| e.faces.iter().map(|&f| f as usize)).collect()
+    }
+
     /// Faces adjacent to face `f` across a seam.
     pub fn neighbours(&self, f: usize) -> impl Iterator<Item = usize> + '_ {
         self.face_edges[f].iter().filter_map(move |&e| {

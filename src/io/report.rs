@@ -105,6 +105,11 @@ pub struct Report {
     pub messages: Vec<String>,
 }
 
+/// How many of `seams` are sharp from `source` (marked, or found by `sharp_auto_deg`).
+pub fn sharp_seam_count(seams: &[SeamEntry], source: crate::geom::layout::SharpSource) -> usize {
+    seams.iter().filter(|s| s.sharp_source.as_deref() == Some(source.name())).count()
+}
+
 impl Report {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("report serialises")

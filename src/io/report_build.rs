@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use glam::{DMat3, DVec3};
 
-use super::report::{MoldEntry, PanelEntry, Report, ReportThresholds, SeamEntry, Summary};
+use super::report::{sharp_seam_count, MoldEntry, PanelEntry, Report, ReportThresholds, SeamEntry, Summary};
 use crate::geom::layout::SharpSource;
 use crate::molds::MoldType;
 use crate::problem::Problem;
@@ -124,8 +124,7 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
     let total_cost = sol.cost(problem);
     let all_custom_cost = problem.costs.all_custom(sol.panels.len());
     let savings = if all_custom_cost > 0.0 { 1.0 - total_cost / all_custom_cost } else { 0.0 };
-    let sharp_count = |src: SharpSource| seams.iter().filter(|s| s.sharp_source.as_deref() == Some(src.name())).count();
-    let (sharp_seams_marked, sharp_seams_auto) = (sharp_count(SharpSource::Marked), sharp_count(SharpSource::Auto));
+    let (sharp_seams_marked, sharp_seams_auto) = (sharp_seam_count(&seams, SharpSource::Marked), sharp_seam_count(&seams, SharpSource::Auto));
     let mut messages = Vec::new();
     if !ev.surface_kinks.is_empty() {
         let worst = ev.surface_kinks.iter().map(|k| k.1).fold(0.0, f64::max);

@@ -6,7 +6,7 @@ use glam::{DMat3, DVec3};
 use super::metrics::angle_deg;
 use crate::geom::layout::SharpSource;
 use crate::geom::sampling::normal_on_side;
-use crate::io::report::Report;
+use crate::io::report::{sharp_seam_count, Report};
 use crate::molds::{MoldType, Shape};
 use crate::problem::Problem;
 
@@ -243,7 +243,7 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         }
     }
     for (name, source, n) in [("marked", SharpSource::Marked, report.summary.sharp_seams_marked), ("auto", SharpSource::Auto, report.summary.sharp_seams_auto)] {
-        let seams = report.seams.iter().filter(|s| s.sharp_source.as_deref() == Some(source.name())).count();
+        let seams = sharp_seam_count(&report.seams, source);
         if seams != n {
             bad(format!("summary.sharp_seams_{name} is {n} but {seams} seam(s) have sharp_source \"{name}\""));
         }
