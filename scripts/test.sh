@@ -27,7 +27,7 @@ bash scripts/build.sh 2>&1 | tee "$LOG/build.log"
 build_rc=${PIPESTATUS[0]}
 web_pass=0; web_fail=0
 if [ "$build_rc" = 0 ]; then
-  node --test --test-concurrency=1 --test-reporter=spec tests/node/determinism.test.mjs tests/browser/app.test.mjs tests/browser/compare.test.mjs tests/browser/recovery.test.mjs tests/browser/examples.test.mjs tests/browser/first-paneling.test.mjs tests/browser/stress.test.mjs 2>&1 | tee "$LOG/browser.log"
+  node --test --test-concurrency=1 --test-reporter=spec tests/node/*.test.mjs tests/browser/*.test.mjs 2>&1 | tee "$LOG/browser.log"
   node_rc=${PIPESTATUS[0]}
   web_pass=$(grep -E '^ℹ pass [0-9]+' "$LOG/browser.log" | awk '{print $3}' | tail -1)
   web_fail=$(grep -E '^ℹ fail [0-9]+' "$LOG/browser.log" | awk '{print $3}' | tail -1)
