@@ -1,4 +1,4 @@
-//! The case studies of the extensions (issue 5), printed as markdown tables for the README:
+//! The case studies of the extensions, printed as markdown tables for docs/results.md:
 //!
 //! * `tower`: the Lissajous tower with its sharp line at kink 1° and 3°, and the same surface
 //!   with the line treated as smooth (no sharp edges, no detection) at the same thresholds,
@@ -228,8 +228,8 @@ fn rays() {
         times.push(t.seconds());
         seen = v.iter().sum::<f64>() / v.len() as f64;
     }
-    // For comparison: the same rays as first-hit casts through parry (what importance used
-    // before the any-hit traversal); the visibilities must agree.
+    // For comparison: the same rays as first-hit casts through parry (the nearest hit, where
+    // importance needs any hit); the visibilities must agree.
     let mut first_hit = Vec::new();
     let mut same = true;
     let v_any = visibility_all(&problem.surface, &[], &eyes, &pts, scale);
@@ -253,7 +253,7 @@ fn rays() {
         times.iter().cloned().fold(f64::INFINITY, f64::min)
     );
     println!(
-        "| same, first-hit parry casts (before; same visibilities: {same}) | {} × {} | {front} | {} | {:.3} | {:.3} | – |",
+        "| same, first-hit parry casts (for comparison; same visibilities: {same}) | {} × {} | {front} | {} | {:.3} | {:.3} | – |",
         pts.len(), eyes.len(), problem.surface.triangles.len(), median(first_hit.clone()), first_hit.iter().cloned().fold(f64::INFINITY, f64::min)
     );
     println!(

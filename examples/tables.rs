@@ -1,4 +1,4 @@
-//! Prints the README's result tables (the seed's Fig. 12 layout) for the built-in datasets:
+//! Prints the result tables of docs/results.md (the seed's Fig. 12 layout) for the built-in datasets:
 //! `cargo run --release --example tables [facade tower library]`.
 
 use paneling::cost::CostSpec;

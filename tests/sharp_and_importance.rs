@@ -70,7 +70,7 @@ fn crease_detection_finds_exactly_the_marked_line_on_tower() {
 /// Tower, glass, 1° and 3°: with its sharp line it is valid at both, and cheaper than the same
 /// surface with the line treated as smooth, which has no valid paneling (F itself turns ~40°
 /// across the crease, so only its seams kink over the limit); the panels along the crease cost at most
-/// 0.6× as much (README: 0.47× at 1°, 0.41× at 3°), the others the same within 1%.
+/// 0.6× as much (docs/results.md has the figures), the others the same within 1%.
 #[test]
 fn tower_with_its_sharp_line_is_valid_at_1_and_3_degrees_and_its_crease_panels_cost_far_less_than_smooth() {
     let sharp = paneling::datasets::project("tower").unwrap();
