@@ -124,7 +124,7 @@ for (const name of args.only) {
   const runs = [];
   for (let k = 0; k < args.runs; k++) {
     if (args.paired) (pairedRuns[name] ??= []).push(nativeRun(name));
-    // A fresh load before every run after the first: the session re-uses its problem (F's
+    // A fresh load before every run after the first: the Session re-uses its problem (F's
     // samples) for a solve of the same input, which a native run builds every time.
     if (k > 0) session.load_example(name);
     let out;

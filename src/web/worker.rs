@@ -36,7 +36,7 @@ pub struct SolveOptions {
     #[serde(default, deserialize_with = "present")]
     pub sharp_auto_deg: Option<Option<f64>>,
     pub seed: Option<u64>,
-    /// Warm-start from this session's previous solve when only the kink threshold changed
+    /// Warm-start from the worker's previous solve when only the kink threshold changed
     /// (the page's slider; sweeps and exports solve cold, so that a sweep point re-solves to
     /// the same paneling).
     #[serde(default)]
@@ -314,7 +314,7 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     Ok(())
 }
 
-/// Solves project `p` on the session's problem (`problem_for`: built once per input, moved to
+/// Solves project `p` on the worker's problem (`problem_for`: built once per input, moved to
 /// a new kink threshold) warm-started from `warm` where it fits; the problem comes back for the
 /// render geometry. Every path that solves (solve, compare, export) goes through here.
 fn solve_project<'a>(
