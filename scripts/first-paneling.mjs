@@ -1,4 +1,4 @@
-// Issue 8's measurement: time from navigation start to the first solved paneling drawn on the
+// The time from navigation start to the first solved paneling drawn on the
 // canvas, for the facade example, over N fresh page loads (a new browser context each: no
 // autosaved session, no HTTP cache) per backend; prints every time and the median as `# ` lines.
 //
