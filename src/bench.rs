@@ -3,7 +3,9 @@
 //! total; any other stage the solver reports is shown after them) on
 //! the built-in datasets and on generated grid layouts ([`crate::datasets::grid`]), several runs
 //! each; medians, a markdown table, CSV rows, and the growth exponent of the total time in the
-//! panel count. No clock of its own: the times are the solver's own stage times.
+//! panel count. No clock of its own: the times are the solver's own stage times, except for
+//! the frontier benchmark ([`time_frontier`]: a whole `paneling frontier` run, wall clock, at
+//! several thread counts side by side).
 
 use std::collections::BTreeMap;
 
@@ -290,6 +292,37 @@ impl std::fmt::Display for Machine {
 /// The 1-minute load average from /proc/loadavg (Linux), to judge how noisy a run was.
 pub fn load_average() -> Option<f64> {
     std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
+}
+
+
+/// The frontier benchmark's grid: SPEC section 8's example axes (4 kinks × 2 divergences).
+pub const FRONTIER_KINKS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+pub const FRONTIER_DIVERGENCES: [f64; 2] = [3.0, 10.0];
+
+/// Wall-clock seconds of whole frontier runs of dataset `name` on [`FRONTIER_KINKS`] ×
+/// [`FRONTIER_DIVERGENCES`], `runs` rounds, each round once per thread count in `threads` (one
+/// after the other, so that the counts see the same machine load). Also checks that every
+/// thread count gives the same file. Returns, per thread count, the seconds of its runs.
+pub fn time_frontier(name: &str, threads: &[usize], runs: usize, on_run: &mut dyn FnMut(usize, usize, f64)) -> Result<Vec<(usize, Vec<f64>)>, String> {
+    let project = datasets::project(name).ok_or_else(|| format!("unknown dataset {name:?} (facade, tower, library)"))?;
+    let grid = crate::io::frontier::Grid::new(FRONTIER_KINKS.to_vec(), FRONTIER_DIVERGENCES.to_vec())?;
+    let mut out: Vec<(usize, Vec<f64>)> = threads.iter().map(|&t| (t, Vec::new())).collect();
+    let mut file: Option<String> = None;
+    for run in 0..runs {
+        for (t, secs) in out.iter_mut() {
+            let clock = crate::clock::Stopwatch::start();
+            let f = crate::par::with_threads(*t, || crate::solve::frontier::frontier(&project, &grid, false, &|_, _| {}))?.map_err(|e| e.to_string())?;
+            let s = clock.seconds();
+            let json = f.0.to_json();
+            if file.as_ref().is_some_and(|j| *j != json) {
+                return Err(format!("frontier of {name}: {t} threads gave another file"));
+            }
+            file = Some(json);
+            secs.push(s);
+            on_run(run, *t, s);
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

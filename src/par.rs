@@ -1,5 +1,5 @@
 //! Deterministic data parallelism for the solver's independent per-item loops (local fits per
-//! segment, coverage registrations per candidate). With the `parallel` feature on a native
+//! segment, coverage registrations per candidate, frontier points and rows). With the `parallel` feature on a native
 //! target the items are mapped on rayon's pool; otherwise (and always in wasm) sequentially.
 //! Either way the results come back in item order, so a solve is identical with and without it.
 
@@ -54,8 +54,26 @@ pub fn set_threads(n: usize) -> Result<(), String> {
         if n == 1 {
             Ok(())
         } else {
-            Err(format!("{n} threads asked for, but this build has no `parallel` feature (cargo build --release --features cli,parallel)"))
+            Err(format!("{n} threads asked for, but this build has no `parallel` feature (it is on by default natively; built with --no-default-features?)"))
         }
+    }
+}
+
+/// Runs `f` with every map inside it on a pool of its own of `n` threads (natively with the
+/// `parallel` feature; otherwise `f` runs as it is): tests and benchmarks compare thread counts
+/// in one process this way.
+pub fn with_threads<R: Send>(n: usize, f: impl FnOnce() -> R + Send) -> Result<R, String> {
+    if n == 0 {
+        return Err("threads must be at least 1".into());
+    }
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| format!("cannot set up {n} threads: {e}"))?;
+        Ok(pool.install(f))
+    }
+    #[cfg(not(all(feature = "parallel", not(target_arch = "wasm32"))))]
+    {
+        Ok(f())
     }
 }
 

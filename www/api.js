@@ -3,6 +3,10 @@
 
 let nextId = 1;
 
+/// Solver runs requested from any worker of the page (solves, frontier points, comparisons);
+/// showing a stored paneling is not one. `metrics().solver_runs` reads it.
+export const counters = { solver_runs: 0 };
+
 const WASM_URL = new URL('./pkg/paneling_worker_bg.wasm', import.meta.url);
 let compiled = null;
 
@@ -121,12 +125,36 @@ export class SolverWorker {
   }
 
   solve(options, onProgress) {
+    counters.solver_runs++;
     return this.afterLoad({ type: 'solve', options }, { onProgress });
   }
 
   /// The side-by-side comparison: {rows} (see src/web/compare.rs).
   compare(options, methods, onProgress) {
+    counters.solver_runs++;
     return this.afterLoad({ type: 'compare', options, methods }, { onProgress });
+  }
+
+  /// One frontier grid point solved cold (options hold its kink_deg and divergence_mm):
+  /// {point, ms}.
+  frontierPoint(options, onProgress) {
+    counters.solver_runs++;
+    return this.afterLoad({ type: 'frontier-point', options }, { onProgress });
+  }
+
+  /// The monotone take-over of solved points on `grid`: resolves to the frontier object.
+  async frontierMerge(options, points, grid) {
+    return (await this.afterLoad({ type: 'frontier-merge', options, points, grid })).frontier;
+  }
+
+  /// A stored paneling shown at `options`' thresholds, without the solver: a solve's reply.
+  showPaneling(paneling, options) {
+    return this.afterLoad({ type: 'show-paneling', paneling, options });
+  }
+
+  /// Checks a frontier (object or JSON text) against the loaded model: resolves to it, parsed.
+  async checkFrontier(text, options) {
+    return (await this.afterLoad({ type: 'frontier-check', text, options })).frontier;
   }
 
   async export(format, options) {

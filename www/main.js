@@ -1,11 +1,13 @@
 // The page: wires the UI, the solver worker(s) and the view together, and exposes the
 // scripting API of SPEC section 7 as window.paneling.
 import { View } from './view.js';
-import { SolverWorker } from './api.js';
+import { SolverWorker, counters } from './api.js';
 import * as ui from './ui.js';
 import { saveSession } from './store.js';
 import { TYPE_ORDER } from './colors.js';
-import { makeExport } from './exports.js';
+import { makeExport, download } from './exports.js';
+import { makeFrontier, frontierCsv } from './frontier.js';
+import { Known } from './known.js';
 import { makeCompare, renderCompare } from './compare.js';
 import { early } from './boot.js';
 
@@ -21,8 +23,10 @@ const app = {
   shown: null,         // {reportBytes, slimText, geometry, ms, options} shown
   fullReport: null,    // the full report of `shown`, parsed on demand
   solving: null,       // token of the running solve
-  sweepWorkers: [],
-  sweepPoints: [],
+  frontier: null,      // the frontier of the loaded model (FRONTIER.json's object) or null
+  frontierRun: null,   // the frontier being computed: {workers, grid, points, state, ...}
+  frontierShown: null, // the frontier point shown, or null
+  known: null,         // the valid panelings solved for the loaded model (known.js)
   compared: null,      // the last comparison: {rows, options}
   needFit: true,
   presets: {},
@@ -33,8 +37,9 @@ const app = {
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result.
-  metrics: { firstPaneling: null, firstResultAt: null, solves: [], after: [], boot: { main: performance.now() } },
+  metrics: { firstPaneling: null, firstResultAt: null, solves: [], after: [], frontiers: [], boot: { main: performance.now() } },
 };
+app.known = new Known(app.presets);
 
 const mark = (k) => { app.metrics.boot[k] ??= Math.round(performance.now()); };
 
@@ -197,13 +202,19 @@ function showInput(r) {
   $('panel-info').hidden = true;
   app.compared = null;
   renderCompare($('compare-table'), null);
+  app.known.clear();
+  frontierPanel.set(null);
 }
 
 // ---------------------------------------------------------------- actions
 
-function stopRunning(reason) {
+function stopSolve(reason) {
   if (app.solving) { app.solving = null; app.worker.restart(new Error(reason)); }
-  stopSweep();
+}
+
+function stopRunning(reason) {
+  stopSolve(reason);
+  frontierPanel.stop();
 }
 
 /// `wait: false` (the boot, which solves next and saves then) does not wait for the autosave;
@@ -235,32 +246,59 @@ async function loadFiles(files, roles) {
   return load({ type: 'load-files', files: list, roles: roles ?? null });
 }
 
+/// Shows a worker's solve (or show-paneling) reply for options `opts`: the result on screen,
+/// its paneling kept among the known ones, `paneling:shown` sent. Resolves to the summary.
+async function showReply(r, opts, { point = null } = {}) {
+  const fit = app.needFit;
+  app.needFit = false;
+  if (!point) app.frontierShown = null;
+  await show(resultOf(r, opts), { fit });
+  app.known.remember(opts, r.paneling, app.report);
+  const summary = summaryOf(app.report);
+  document.dispatchEvent(new CustomEvent('paneling:shown', { detail: { point, summary } }));
+  return summary;
+}
+
+/// Solves with `options` over the controls' values. Thresholds solved before (same other
+/// options) show the cheapest paneling known for them, and a frontier point shows its own
+/// paneling, both without the solver; otherwise a warm solve with the cheapest known panelings
+/// at tighter-or-equal thresholds as candidates, so the result is never dearer than they are.
 async function solve(options = {}) {
   const opts = { ...uiOptions(), ...options };
   setControls(opts);
   if (!app.worker.input) throw fail(new Error('nothing loaded: pick an example or drop files first'));
+  if (frontierPanel.pointAt(opts)) return frontierPanel.show(opts);
   stopRunning('superseded by a newer solve');
   const token = {};
   app.solving = token;
-  setStatus('solving', 'solving…', 0);
+  const before = app.known.solvedBefore(opts);
+  setStatus('solving', before ? 'showing the cheapest paneling known for these thresholds…' : 'solving…', 0);
   try {
-    // warm: a change of the kink threshold alone re-uses the worker's fits and registrations.
-    const r = await app.worker.solve({ ...opts, warm: true }, (stage, f) => {
-      if (app.solving === token) setStatus('solving', `${stage}…`, f);
-    });
+    let r;
+    if (before) {
+      r = await app.worker.showPaneling(before.paneling, opts);
+    } else {
+      // warm: a change of the kink threshold alone re-uses the worker's fits and registrations;
+      // the candidates: the cheapest valid panelings known at tighter-or-equal thresholds.
+      const candidates = [...app.known.noLooser(opts).slice(0, 2).map((k) => ({ ...k, paneling: JSON.parse(k.paneling) })), ...frontierPanel.candidates(opts)]
+        .sort((a, b) => a.total_cost - b.total_cost).slice(0, 2)
+        .map(({ kink_deg, divergence_mm, deviation_mm, paneling }) => ({ kink_deg, divergence_mm, deviation_mm, paneling }));
+      r = await app.worker.solve({ ...opts, warm: true, candidates }, (stage, f) => {
+        if (app.solving === token) setStatus('solving', `${stage}…`, f);
+      });
+    }
     if (app.solving !== token) throw new Error('superseded');
     app.solving = null;
     app.metrics.lastSolvedAt = performance.now();
     mark('solved');
-    const fit = app.needFit;
-    app.needFit = false;
-    await show(resultOf(r, opts), { fit });
+    const summary = await showReply(r, opts);
     mark('shown');
     app.metrics.solves.push(r.ms);
     app.metrics.after.push(r.after ?? null);
-    setStatus('done', `solved in ${(r.ms / 1000).toFixed(2)} s`);
+    setStatus('done', before ? `the cheapest paneling known for these thresholds (no solve, ${(r.ms / 1000).toFixed(2)} s)` : `solved in ${(r.ms / 1000).toFixed(2)} s`);
+    frontierPanel.redraw();
     await autosave({ now: true });
-    return summaryOf(app.report);
+    return summary;
   } catch (e) {
     if (app.solving === token) app.solving = null;
     // A cancelled or superseded solve rejects quietly; any other error is shown.
@@ -270,7 +308,7 @@ async function solve(options = {}) {
 }
 
 function cancel() {
-  const running = !!app.solving || app.sweepWorkers.length > 0;
+  const running = !!app.solving || !!app.frontierRun;
   stopRunning('cancelled');
   if (running) setStatus(app.report ? 'done' : 'idle', app.report ? 'cancelled (previous result shown)' : 'cancelled');
 }
@@ -279,58 +317,32 @@ function uiSolve(options) {
   solve(options).catch(() => {}); // errors are shown in the page already
 }
 
-// ---------------------------------------------------------------- sweep
+// ---------------------------------------------------------------- frontier
 
-function stopSweep() {
-  for (const w of app.sweepWorkers) w.terminate();
-  app.sweepWorkers = [];
-}
+const frontierPanel = makeFrontier({ app, $, params, setStatus, fail, isCancel, stopSolve, uiOptions, newWorker, showReply, autosave: (o) => autosave(o) });
 
-async function sweep({ from = Number($('sweep-from').value), to = Number($('sweep-to').value), steps = Number($('sweep-steps').value) } = {}) {
-  if (!app.worker.input) throw fail(new Error('nothing loaded: pick an example or drop files first'));
-  if (!(from > 0 && to > from && steps >= 2)) throw fail(new Error(`sweep: need 0 < from < to and at least 2 steps (got ${from}, ${to}, ${steps})`));
-  stopRunning('cancelled: sweep started');
-  const ks = Array.from({ length: steps }, (_, i) => Number((from * (to / from) ** (i / (steps - 1))).toPrecision(3)));
-  const n = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, ks.length, 16));
-  const base = uiOptions();
-  const input = app.worker.input;
-  const workers = Array.from({ length: n }, () => { const w = newWorker(); w.input = input; return w; });
-  app.sweepWorkers = workers;
-  app.sweepPoints = [];
-  const queue = [...ks];
-  let done = 0;
-  setStatus('solving', `sweep 0/${ks.length} (${n} workers)`, 0);
-  const redraw = () => ui.sweepPlot($('sweep-plot'), app.sweepPoints, null, pickSweepPoint);
-  try {
-    await Promise.all(workers.map(async (w) => {
-      while (queue.length && app.sweepWorkers === workers) {
-        const k = queue.shift();
-        const r = await w.solve({ ...base, kink_deg: k });
-        const res = resultOf(r, { ...base, kink_deg: k });
-        const slim = JSON.parse(res.slimText);
-        app.sweepPoints.push({ kink_deg: k, ...res, slim, report: slim });
-        done++;
-        setStatus('solving', `sweep ${done}/${ks.length} (${n} workers)`, done / ks.length);
-        redraw();
-      }
-    }));
-  } catch (e) {
-    if (app.sweepWorkers === workers) { stopSweep(); fail(e); }
-    throw e;
-  } finally {
-    if (app.sweepWorkers === workers) stopSweep();
+/// A slider move once a frontier exists: kink and divergence snap to its grid (within a tenth
+/// of the grid value) and show that point at once; off the grid, a warm solve.
+function onSliderChange(id) {
+  const f = app.frontier;
+  if (f && (id === 'kink' || id === 'divergence')) {
+    const axis = id === 'kink' ? f.thresholds.kink_deg : f.thresholds.divergence_mm;
+    const v = Number($(id).value);
+    const near = axis.reduce((a, b) => (Math.abs(b - v) < Math.abs(a - v) ? b : a));
+    if (Math.abs(near - v) <= Math.max(0.1 * near, Number($(id).step) || 0)) {
+      $(id).value = near;
+      showSliderValues();
+    }
   }
-  if (done < ks.length) throw new Error('cancelled');
-  setStatus('done', `sweep of ${ks.length} kink limits done`);
-  return app.sweepPoints.map((p) => ({ kink_deg: p.kink_deg, total_cost: p.report.total_cost, max_kink_deg: p.report.summary.max_kink_deg, molds: p.report.molds.length, valid: p.report.valid }));
+  uiSolve();
 }
 
-function pickSweepPoint(p) {
-  setControls(p.options);
-  show(p, { fit: false });
-  ui.sweepPlot($('sweep-plot'), app.sweepPoints, p, pickSweepPoint);
-  setStatus('done', `showing the sweep point for kink ≤ ${p.kink_deg}°`);
-  autosave({ now: true });
+function exportFrontier(kind) {
+  const f = app.frontier;
+  if (!f) throw fail(new Error('export frontier: no frontier yet'));
+  const base = (app.inputSummary?.name ?? 'paneling').replace(/\.[^.]*$/, '').replace(/[^\w.-]+/g, '_');
+  if (kind === 'csv') download(`${base}.frontier.csv`, frontierCsv(f), 'text/csv');
+  else download(`${base}.FRONTIER.json`, JSON.stringify(f, null, 1), 'application/json');
 }
 
 const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
@@ -358,6 +370,7 @@ function autosave({ now = false } = {}) {
         slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options,
       } : null,
       compared: app.compared ?? null,
+      frontier: app.frontier ?? null,
     }).catch((e) => console.warn('autosave failed', e));
   };
   if (now) return save();
@@ -379,6 +392,7 @@ async function restore(saved) {
   applyViewToggles();
   app.compared = saved.compared ?? null;
   renderCompare($('compare-table'), app.compared?.rows);
+  if (saved.frontier) frontierPanel.set(saved.frontier);
   if (saved.result) {
     show(saved.result, { fit: !saved.camera });
     app.needFit = false;
@@ -404,7 +418,7 @@ function wire() {
   showSliderValues();
   for (const [id] of SLIDERS) {
     $(id).addEventListener('input', showSliderValues);
-    $(id).addEventListener('change', () => uiSolve());
+    $(id).addEventListener('change', () => onSliderChange(id));
   }
   $('crease-auto').addEventListener('change', () => uiSolve());
   $('crease-deg').addEventListener('change', () => { if ($('crease-auto').checked) uiSolve(); });
@@ -423,7 +437,14 @@ function wire() {
   });
   $('solve').addEventListener('click', () => uiSolve());
   $('cancel').addEventListener('click', cancel);
-  $('sweep').addEventListener('click', () => sweep().catch(() => {}));
+  $('frontier').addEventListener('click', () => frontierPanel.compute().catch(() => {}));
+  $('frontier-json').addEventListener('click', () => { try { exportFrontier('json'); } catch { /* shown */ } });
+  $('frontier-csv').addEventListener('click', () => { try { exportFrontier('csv'); } catch { /* shown */ } });
+  $('frontier-file').addEventListener('change', async (e) => {
+    const file = e.target.files[0];
+    e.target.value = '';
+    if (file) frontierPanel.load(await file.text()).catch(() => {});
+  });
   $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
   for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
@@ -524,11 +545,15 @@ window.paneling = {
   cancel,
   report: fullReport,
   renderer: () => ({ backend: app.view?.backend ?? null, frames: app.view?.frames ?? 0 }),
+  // frontier(): the current frontier or null, at once (never computes); frontier(options): computes it.
+  frontier: (options) => (options === undefined ? app.frontier : frontierPanel.compute(options)),
+  show: (point) => frontierPanel.show(point),
+  loadFrontier: (x) => frontierPanel.load(x),
   // Beyond SPEC section 7: for presentations and tests.
-  sweep,
   export: exportFile,
+  exportFrontier,
   compare,
-  metrics: () => ({ ...app.metrics, boot: { ...app.metrics.boot } }),
+  metrics: () => ({ ...app.metrics, solver_runs: counters.solver_runs, boot: { ...app.metrics.boot } }),
   // kind 'panic' (a Rust panic) or 'abort' (a trap without a panic, as out of memory gives).
   _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
   _types: TYPE_ORDER,

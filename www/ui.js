@@ -1,4 +1,5 @@
-// Small hand-written UI pieces: stats table, cumulative histograms and the sweep plot (SVG),
+// Small hand-written UI pieces: stats table, cumulative histograms (SVG; the frontier chart is
+// www/frontier.js),
 // the legend / colour bar, the panel info box, the cost table and the mold-type toggles.
 import { TYPE_ORDER, typeColor, css, HEAT_STOPS, panelColors } from './colors.js';
 import { HEAT } from './view.js';
@@ -74,33 +75,6 @@ export function cumulativePlot(box, values, { unit, threshold }) {
   for (const f of [0, 0.5, 1]) el('text', { x: L - 3, y: Y(f) + 3, 'font-size': 9, 'text-anchor': 'end' }, svg).textContent = `${f * 100}%`;
   for (const x of [0, xmax / 2, xmax]) el('text', { x: X(x), y: H - 8, 'font-size': 9, 'text-anchor': 'middle' }, svg).textContent = fmt(x, 2);
   el('text', { x: W - R, y: H - 0.5, 'font-size': 9, 'text-anchor': 'end', fill: '#555' }, svg).textContent = `${unit} · ${v.length} samples`;
-}
-
-/// Cost vs max kink for the sweep; points are clickable.
-export function sweepPlot(box, points, selected, onClick) {
-  box.innerHTML = '';
-  const W = 230, H = 150, L = 38, B = 24, T = 8, R = 8;
-  const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img', 'data-points': points.length }, box);
-  const ok = points.filter((p) => p.report);
-  if (!ok.length) return;
-  const xs = ok.map((p) => p.report.summary.max_kink_deg), ys = ok.map((p) => p.report.total_cost);
-  const x1 = Math.max(...xs, 1e-3) * 1.1, y0 = Math.min(...ys) * 0.95, y1 = Math.max(...ys) * 1.05 + 1e-9;
-  const X = (x) => L + (x / x1) * (W - L - R), Y = (y) => H - B - ((y - y0) / (y1 - y0 || 1)) * (H - B - T);
-  const sorted = [...ok].sort((a, b) => a.kink_deg - b.kink_deg);
-  el('polyline', { points: sorted.map((p) => `${X(p.report.summary.max_kink_deg)},${Y(p.report.total_cost)}`).join(' '),
-    fill: 'none', stroke: '#9ca3af' }, svg);
-  el('line', { x1: L, y1: H - B, x2: W - R, y2: H - B, stroke: '#999' }, svg);
-  el('line', { x1: L, y1: H - B, x2: L, y2: T, stroke: '#999' }, svg);
-  ok.forEach((p) => {
-    const c = el('circle', { cx: X(p.report.summary.max_kink_deg), cy: Y(p.report.total_cost), r: 4.5,
-      fill: p.report.valid ? '#2563eb' : '#f59e0b', class: `pt${p === selected ? ' sel' : ''}`, 'data-kink': p.kink_deg }, svg);
-    el('title', {}, c).textContent = `kink limit ${p.kink_deg}°: cost ${fmt(p.report.total_cost)}, ${p.report.molds.length} molds, max kink ${fmt(p.report.summary.max_kink_deg)}°`;
-    c.addEventListener('click', () => onClick(p));
-  });
-  el('text', { x: (L + W) / 2, y: H - 4, 'font-size': 9, 'text-anchor': 'middle' }, svg).textContent = 'max kink (°)';
-  el('text', { x: 4, y: T + 4, 'font-size': 9 }, svg).textContent = fmt(y1, 1);
-  el('text', { x: 4, y: H - B, 'font-size': 9 }, svg).textContent = fmt(y0, 1);
-  el('text', { x: X(x1 / 1.1), y: H - B + 10, 'font-size': 9, 'text-anchor': 'end' }, svg).textContent = fmt(x1 / 1.1, 2);
 }
 
 /// The legend for the colour mode: type swatches, mold saturation, or a colour bar with units.

@@ -1,13 +1,21 @@
 // Module web worker: runs the solver wasm (the worker build, no renderer).
 // Protocol (page → worker): {id, type: 'load-example', name} | {id, type: 'load-files', files:
 // [{name, bytes}], roles} | {id, type: 'solve', options} | {id, type: 'export', format, options}
-// | {id, type: 'compare', options, methods} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}.
+// | {id, type: 'compare', options, methods} | {id, type: 'frontier-point', options} (one frontier
+// grid point solved cold) | {id, type: 'frontier-merge', options, points, grid} (the monotone
+// take-over: evaluation only) | {id, type: 'show-paneling', paneling, options} (a stored
+// paneling evaluated at options' thresholds, no solver) | {id, type: 'frontier-check', text,
+// options} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}.
 // Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
 // bytes as a Blob when over 1 MiB, for the page's autosave; else null), slim (JSON text of
 // the report without seams and interior points), seams, geometry, ms} | {id, type:
-// 'exported', data} | {id, type: 'compared', rows} | {id, type: 'error', message, panic}.
+// 'exported', data} | {id, type: 'compared', rows} | {id, type: 'frontier-point', point, ms} |
+// {id, type: 'frontier', frontier} | {id, type: 'frontier-checked', frontier} | {id, type:
+// 'error', message, panic}. A 'result' also carries `paneling` (JSON text of the stored
+// paneling, SPEC section 8's form), for the page's known panelings; 'show-paneling' replies
+// with a 'result' too.
 // Geometry arrays are transferred. `panic: true` means this instance is unusable (a Rust panic,
 // or any wasm trap such as running out of memory): the page replaces the worker.
 // First message: {type: 'init', module} — the page's compiled WebAssembly.Module (api.js
@@ -48,14 +56,32 @@ async function handle(m) {
       post({ type: 'loaded', summary: JSON.parse(summary), geometry }, buffers(geometry));
       break;
     }
-    case 'solve': {
+    case 'solve':
+    case 'show-paneling': {
       const t0 = performance.now();
-      const r = session.solve(JSON.stringify(m.options ?? {}), (stage, fraction) =>
-        post({ type: 'progress', stage, fraction }));
+      const r = m.type === 'solve'
+        ? session.solve(JSON.stringify(m.options ?? {}), (stage, fraction) => post({ type: 'progress', stage, fraction }))
+        : session.show_paneling(typeof m.paneling === 'string' ? m.paneling : JSON.stringify(m.paneling), JSON.stringify(m.options ?? {}));
       // A Blob copy of the report for the page's autosave, made here rather than on its thread.
       const reportBlob = r.report.byteLength > (1 << 20) ? new Blob([r.report]) : null;
-      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, after: r.after, ms: performance.now() - t0 },
+      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, after: r.after, paneling: r.paneling, ms: performance.now() - t0 },
         [r.report.buffer, ...buffers(r.geometry)]);
+      break;
+    }
+    case 'frontier-point': {
+      const t0 = performance.now();
+      const point = session.frontier_point(JSON.stringify(m.options ?? {}), (stage, fraction) => post({ type: 'progress', stage, fraction }));
+      post({ type: 'frontier-point', point: JSON.parse(point), ms: performance.now() - t0 });
+      break;
+    }
+    case 'frontier-merge': {
+      const f = session.frontier_merge(JSON.stringify(m.options ?? {}), JSON.stringify(m.grid), JSON.stringify(m.points ?? []));
+      post({ type: 'frontier', frontier: JSON.parse(f) });
+      break;
+    }
+    case 'frontier-check': {
+      const f = session.check_frontier(typeof m.text === 'string' ? m.text : JSON.stringify(m.text), JSON.stringify(m.options ?? {}));
+      post({ type: 'frontier-checked', frontier: JSON.parse(f) });
       break;
     }
     case 'compare': {

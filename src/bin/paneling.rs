@@ -1,4 +1,5 @@
-//! The `paneling` command line (SPEC section 5): solve, baseline, sweep, example, check, bench.
+//! The `paneling` command line (SPEC section 5): solve, baseline, sweep, frontier, example,
+//! check, bench.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -19,6 +20,10 @@ use paneling::solve::{self, Method, Options, Progress};
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
+    /// Solver threads (default: every core; `bench`: 1 unless given or RAYON_NUM_THREADS is
+    /// set). The result is the same for any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -49,12 +54,29 @@ enum Cmd {
     Sweep {
         #[command(flatten)]
         input: InputArgs,
-        /// Solve every point from scratch (by default a point whose divergence equals the
-        /// previous one's is warm-started from it: fits and registrations are reused).
+        /// Fit every point from scratch (by default a point whose divergence equals the
+        /// previous one's is warm-started from it: fits and registrations are reused). Either
+        /// way each point also gets the valid panelings of the tighter points before it as
+        /// candidates, so a looser point never costs more.
         #[arg(long)]
         cold: bool,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The cost-quality frontier (SPEC section 8): every point of a kink x divergence grid
+    /// solved cold, then each takes the cheapest paneling, found at a point no looser, that is
+    /// valid at its own thresholds.
+    Frontier {
+        #[command(flatten)]
+        input: InputArgs,
+        #[arg(long)]
+        out: PathBuf,
+        /// One row per point (the sweep's columns).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Writes DIR/point-<i>.json, each point's full report evaluated at its thresholds.
+        #[arg(long)]
+        reports: Option<PathBuf>,
     },
     /// Write a built-in dataset (facade, tower, library) as OBJ + project JSON.
     Example {
@@ -89,9 +111,12 @@ struct BenchArgs {
     /// Write one row per case and stage: case,panels,stage,median_s,min_s,max_s,runs.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Solver threads (needs the `parallel` feature; default 1, or RAYON_NUM_THREADS if set).
+    /// Instead of the cases: time `paneling frontier` of this dataset (4 kinks x 2
+    /// divergences) with each of --frontier-threads, side by side, --runs rounds.
     #[arg(long)]
-    threads: Option<usize>,
+    frontier: Option<String>,
+    #[arg(long = "frontier-threads", value_delimiter = ',', default_value = "1,2")]
+    frontier_threads: Vec<usize>,
 }
 
 #[derive(Args, Clone)]
@@ -343,6 +368,10 @@ impl InputArgs {
 }
 
 fn run(cli: Cli) -> Result<(), Fail> {
+    // bench sets its own pool (single-threaded unless asked); elsewhere rayon's default is every core.
+    if let (Some(n), false) = (cli.threads, matches!(cli.cmd, Cmd::Bench(_))) {
+        paneling::par::set_threads(n).map_err(|e| Fail(2, e))?;
+    }
     match cli.cmd {
         Cmd::Solve(a) => run_solve(&a, Run::Solver(Method::Solve)),
         Cmd::Baseline { method, molds, repair, conical, refine, args } => match method.as_str() {
@@ -357,7 +386,8 @@ fn run(cli: Cli) -> Result<(), Fail> {
         Cmd::Sweep { input, cold, out } => run_sweep(&input, cold, &out),
         Cmd::Example { name, out } => run_example(&name, &out),
         Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
-        Cmd::Bench(a) => run_bench(&a),
+        Cmd::Frontier { input, out, csv, reports } => run_frontier(&input, &out, csv.as_deref(), reports.as_deref()),
+        Cmd::Bench(a) => run_bench(&a, cli.threads),
     }
 }
 
@@ -369,8 +399,14 @@ fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
         }
     }
     let base = load_input(&InputArgs { kink_deg: Vec::new(), divergence_mm: Vec::new(), ..input.clone() })?;
-    let kinks = if kinks.is_empty() { vec![base.thresholds.kink_deg] } else { kinks.to_vec() };
-    let divs = if divergences.is_empty() { vec![base.thresholds.divergence_mm] } else { divergences.to_vec() };
+    // Ascending, so that each point has the panelings of the tighter points as candidates.
+    let sorted = |v: &[f64], d: f64| {
+        let mut v = if v.is_empty() { vec![d] } else { v.to_vec() };
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (kinks, divs) = (sorted(kinks, base.thresholds.kink_deg), sorted(divergences, base.thresholds.divergence_mm));
     const TYPES: [&str; 7] = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic", "custom"];
     let mut csv = String::from("kink_deg,divergence_mm,total_cost,all_custom_cost,savings,molds,panels");
     for t in TYPES {
@@ -380,7 +416,8 @@ fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
     let options = Options::from_project(&base)?;
     let total = kinks.len() * divs.len();
     let mut warm = None;
-    // Divergence outer, kink inner: consecutive points share a divergence and warm-start.
+    // Divergence outer, kink inner: consecutive points share a divergence and warm-start; every
+    // solve gets the valid panelings of the points before it (no looser) as candidates.
     for (n, (d, k)) in divs.iter().flat_map(|d| kinks.iter().map(move |k| (d, k))).enumerate() {
         let mut p = base.clone();
         p.thresholds.kink_deg = *k;
@@ -388,7 +425,7 @@ fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
         eprintln!("sweep {}/{total}: kink {k}°, divergence {d} mm", n + 1);
         let mut bar = Bar::new();
         if cold {
-            warm = None;
+            warm = solve::Warm::forget_fits(warm);
         }
         let r = solve::solve_warm(&p, &options, &mut bar, &mut warm)?.report;
         bar.0.finish_and_clear();
@@ -402,7 +439,42 @@ fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
     write_atomic(out, csv.as_bytes())
 }
 
-fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
+fn run_frontier(input: &InputArgs, out: &Path, csv: Option<&Path>, reports: Option<&Path>) -> Result<(), Fail> {
+    use paneling::io::frontier::Grid;
+    let base = load_input(&InputArgs { kink_deg: Vec::new(), divergence_mm: Vec::new(), ..input.clone() })?;
+    let kinks = if input.kink_deg.is_empty() { vec![base.thresholds.kink_deg] } else { input.kink_deg.clone() };
+    let divs = if input.divergence_mm.is_empty() { vec![base.thresholds.divergence_mm] } else { input.divergence_mm.clone() };
+    let grid = Grid::new(kinks, divs).map_err(|e| Fail(2, e))?;
+    if let Some(dir) = reports {
+        std::fs::create_dir_all(dir).map_err(|e| Fail(1, format!("{}: cannot create: {e}", dir.display())))?;
+    }
+    eprintln!("frontier: {} kinks x {} divergences = {} points on {} thread(s)", grid.kink_deg.len(), grid.divergence_mm.len(), grid.len(), paneling::par::threads());
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let (f, reps) = paneling::solve::frontier::frontier(&base, &grid, reports.is_some(), &|_, c| {
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        eprintln!("  {n}/{}: kink {}°, divergence {} mm: cold cost {:.2} (valid {}) in {:.2} s", grid.len(), c.kink_deg, c.divergence_mm, c.total_cost, c.valid, c.seconds);
+    })?;
+    write_atomic(out, f.to_json().as_bytes())?;
+    if let Some(p) = csv {
+        write_atomic(p, f.csv().as_bytes())?;
+    }
+    if let Some(dir) = reports {
+        for (i, r) in reps.iter().enumerate() {
+            write_atomic(&dir.join(format!("point-{i}.json")), r.to_json().as_bytes())?;
+        }
+    }
+    for p in &f.points {
+        let from = if p.found_at == grid.index_of(p.kink_deg, p.divergence_mm).unwrap_or(usize::MAX) { String::new() } else {
+            let (k, d) = grid.thresholds(p.found_at);
+            format!(" (the paneling solved at kink {k}°, divergence {d} mm)")
+        };
+        eprintln!("kink {}°, divergence {} mm: cost {:.2}, cold {:.2}, valid {}{from}", p.kink_deg, p.divergence_mm, p.total_cost, p.cold_cost, p.valid);
+    }
+    eprintln!("{} distinct panelings; written to {}", f.panelings.len(), out.display());
+    Ok(())
+}
+
+fn run_bench(a: &BenchArgs, threads: Option<usize>) -> Result<(), Fail> {
     use paneling::bench::{self, Case};
     if a.runs == 0 || a.runs_big == 0 {
         return Err(Fail(2, "--runs and --runs-big must be at least 1".into()));
@@ -413,7 +485,7 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
     };
     // Single-threaded unless asked: the targets are single-threaded.
     let env = std::env::var("RAYON_NUM_THREADS").ok().filter(|s| !s.is_empty());
-    let threads = match (a.threads, &env) {
+    let threads = match (threads, &env) {
         (Some(n), _) => Some(n),
         (None, Some(v)) => Some(v.parse().map_err(|_| Fail(2, format!("RAYON_NUM_THREADS={v:?} is not a thread count")))?),
         (None, None) => Some(1),
@@ -423,6 +495,9 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
     }
     let par = if paneling::par::ENABLED { "rayon" } else { "no `parallel` feature" };
     let load = || bench::load_average().map_or("unknown".into(), |l| format!("{l:.2}"));
+    if let Some(name) = &a.frontier {
+        return bench_frontier(name, &a.frontier_threads, a.runs, &load);
+    }
     println!("machine: {}; load average (1 min) at start: {}", bench::Machine::detect(), load());
     println!(
         "threads: {} ({par}); runs: {} per case, {} for generated layouts of ≥ {} panels (--runs-big); medians in seconds",
@@ -460,6 +535,25 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
     if let Some(p) = &a.csv {
         eprintln!("csv: {}", p.display());
     }
+    Ok(())
+}
+
+fn bench_frontier(name: &str, threads: &[usize], runs: usize, load: &dyn Fn() -> String) -> Result<(), Fail> {
+    use paneling::bench;
+    if threads.is_empty() || threads.contains(&0) {
+        return Err(Fail(2, "--frontier-threads: give thread counts of at least 1".into()));
+    }
+    println!("machine: {}; load average (1 min) at start: {}", bench::Machine::detect(), load());
+    println!("frontier of {name}: kink {:?} x divergence {:?}, {runs} round(s) of thread counts {threads:?}; wall-clock seconds", bench::FRONTIER_KINKS, bench::FRONTIER_DIVERGENCES);
+    let t = bench::time_frontier(name, threads, runs, &mut |r, n, s| eprintln!("  round {}/{runs}: {n} thread(s) {s:.2} s", r + 1)).map_err(|e| Fail(2, e))?;
+    println!("\n| threads | runs | median s | min s | max s | speed-up vs {} |\n|---:|---:|---:|---:|---:|---:|", threads[0]);
+    let base = bench::median(&t[0].1);
+    for (n, secs) in &t {
+        let m = bench::median(secs);
+        let (lo, hi) = secs.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        println!("| {n} | {} | {m:.2} | {lo:.2} | {hi:.2} | {:.2}x |", secs.len(), base / m);
+    }
+    println!("the same FRONTIER.json for every thread count; load average (1 min) at the end: {}", load());
     Ok(())
 }
 

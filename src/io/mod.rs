@@ -1,8 +1,9 @@
-//! Import and export: mesh files (OBJ, PLY, STL) from bytes, the project file, the report, and
-//! the exports (panels OBJ, schedule CSV, GLB).
+//! Import and export: mesh files (OBJ, PLY, STL) from bytes, the project file, the report, the frontier
+//! file, and the exports (panels OBJ, schedule CSV, GLB).
 
 pub mod error;
 pub mod export;
+pub mod frontier;
 pub mod mesh_file;
 pub mod obj;
 pub mod ply;

@@ -7,6 +7,7 @@ pub mod candidates;
 pub mod continuous;
 pub mod depot;
 pub mod discrete;
+pub mod frontier;
 pub mod upgrade;
 pub mod warm;
 
@@ -67,11 +68,13 @@ impl Options {
     }
 }
 
-/// What a solve returns: the report and each panel's mesh (world coordinates, panel order).
+/// What a solve returns: the report, each panel's mesh (world coordinates, panel order) and
+/// the paneling itself (what a frontier stores and a warm solve keeps as a candidate).
 #[derive(Debug, Clone)]
 pub struct Solution {
     pub report: Report,
     pub panel_meshes: Vec<PanelMesh>,
+    pub paneling: Paneling,
 }
 
 /// Solves a project.
@@ -111,8 +114,10 @@ pub fn solve_problem(
 
 /// [`solve_problem`] warm-started: when `warm` holds the state of a solve of the same input
 /// that differed at most in its kink limits ([`Warm::fits`]), the local fits and registrations
-/// are reused (see [`warm`]); otherwise a cold solve. On success `warm` holds this solve's
-/// state (method `Solve`; other methods leave it empty).
+/// are reused (see [`warm`]); otherwise a cold solve. Either way the solver's paneling is
+/// compared with the valid panelings `warm` knows for this model at thresholds no looser than
+/// these, evaluated here, and the cheapest valid one is returned. On success `warm` holds this
+/// solve's state (method `Solve`; other methods leave only the known panelings).
 pub fn solve_problem_warm(
     problem: &Problem,
     options: &Options,
@@ -121,8 +126,9 @@ pub fn solve_problem_warm(
     mut seconds: BTreeMap<String, f64>,
     warm: &mut Option<Warm>,
 ) -> Result<Solution, Error> {
-    let kept = warm.take().filter(|w| w.fits(problem));
+    let (kept, mut known) = Warm::split(warm.take(), problem);
     let warm_started = kept.is_some() && options.method == Method::Solve;
+    let mut taken: Option<String> = None;
     if progress.cancelled() {
         return Err(Error::Cancelled);
     }
@@ -136,7 +142,7 @@ pub fn solve_problem_warm(
         Method::Custom => Paneling::all_custom(problem),
         method => {
             let (prep, mut registered) = match kept {
-                Some(w) => w.take(problem),
+                Some(fits) => fits,
                 None => (depot::prepare(problem, &settings, progress, (0.05, 0.4))?, Vec::new()),
             };
             lap("fit", &mut seconds);
@@ -169,7 +175,20 @@ pub fn solve_problem_warm(
                             (best, registered) = (alt, reg2);
                         }
                     }
-                    *warm = Some(Warm::new(problem, prep, registered));
+                    let (best, from, valid) = Warm::cheapest(problem, best, &known);
+                    if let Some(k) = from {
+                        taken = Some(format!(
+                            "the paneling solved at kink {}°, divergence {} mm, deviation {} mm is valid here and cheaper than this solve's: shown instead",
+                            k.kink_deg, k.divergence_mm, k.deviation_mm
+                        ));
+                    }
+                    if valid {
+                        known.push(warm::Known::at(problem, best.clone()));
+                        if known.len() > warm::KNOWN_MAX {
+                            known.remove(0);
+                        }
+                    }
+                    *warm = Some(Warm::new(problem, prep, registered, std::mem::take(&mut known)));
                     best
                 }
             }
@@ -180,6 +199,11 @@ pub fn solve_problem_warm(
     let mut out = finish(problem, &paneling, &mut seconds, clock);
     if warm_started {
         out.report.messages.push("warm-started from the previous solve of this input (its fits and registrations re-judged at the new kink limits): a cold solve can differ".into());
+    }
+    out.report.messages.extend(taken);
+    if warm.is_none() && !known.is_empty() {
+        // Another method: the known panelings stay for the next solve.
+        *warm = Some(Warm::with_known(problem, known));
     }
     // finish built the report from `seconds`: the verify time goes into the report itself.
     out.report.seconds.insert("verify".to_string(), t.seconds());
@@ -374,5 +398,5 @@ pub fn finish(problem: &Problem, paneling: &Paneling, seconds: &mut BTreeMap<Str
         .collect();
     seconds.insert("total".to_string(), clock.seconds());
     let report = build_report(problem, paneling, &ev, seconds.clone());
-    Solution { report, panel_meshes }
+    Solution { report, panel_meshes, paneling: paneling.clone() }
 }

@@ -3,7 +3,8 @@
 //! - the **worker** build (no `viewer` feature) exports [`worker::Session`]: load an example,
 //!   files or a project, solve with progress, hand back the report JSON and the render geometry
 //!   as typed arrays ([`geometry`]), produce the exports, and compare the solver with the
-//!   planar-quad and strips rationalisations ([`compare`]);
+//!   planar-quad and strips rationalisations ([`compare`]), and the frontier's points, merge and
+//!   the showing of a stored paneling without a solve ([`frontier`]);
 //! - the **page** build (`--features viewer`) exports [`viewer::Viewer`], the wgpu renderer glue,
 //!   and leaves the solver out so the page's wasm holds only the renderer.
 //!
@@ -16,6 +17,8 @@ use wasm_bindgen::prelude::*;
 
 #[cfg(not(feature = "viewer"))]
 pub mod compare;
+#[cfg(not(feature = "viewer"))]
+pub mod frontier;
 #[cfg(not(feature = "viewer"))]
 pub mod geometry;
 #[cfg(not(feature = "viewer"))]

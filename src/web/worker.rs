@@ -41,6 +41,11 @@ pub struct SolveOptions {
     /// the same paneling).
     #[serde(default)]
     pub warm: bool,
+    /// Valid panelings the page knows for this model (its last solves, the frontier's points
+    /// no looser than these thresholds): candidates that the solve returns instead of its own
+    /// paneling where one is valid here and cheaper ([`crate::solve::warm`]).
+    #[serde(default)]
+    pub candidates: Vec<super::frontier::KnownJson>,
 }
 
 /// A field that is present (`null` included) deserialises to `Some`; an absent one, with
@@ -76,27 +81,27 @@ struct InputSummary<'a> {
 /// One loaded input and its last solution.
 #[wasm_bindgen]
 pub struct Session {
-    project: Option<Project>,
+    pub(super) project: Option<Project>,
     name: String,
     source: String,
     message: String,
     files: (String, String),
     pending: Vec<(String, Vec<u8>)>,
-    solved: Option<(Project, Solution)>,
+    pub(super) solved: Option<(Project, Solution)>,
     /// The last solve's state for a warm re-solve.
-    warm: Option<api::Warm>,
+    pub(super) warm: Option<api::Warm>,
     /// The last solve's problem (F sampled along the layout), keyed by its project at kink 1°:
     /// a kink slider move re-uses it ([`Problem::set_kink_deg`]) instead of sampling again.
-    problem: Option<(Project, Problem)>,
+    pub(super) problem: Option<(Project, Problem)>,
 }
 
-fn err(msg: impl std::fmt::Display) -> JsError {
+pub(super) fn err(msg: impl std::fmt::Display) -> JsError {
     JsError::new(&msg.to_string())
 }
 
-struct JsProgress<'a> {
-    f: &'a Function,
-    last: (String, f64),
+pub(super) struct JsProgress<'a> {
+    pub(super) f: &'a Function,
+    pub(super) last: (String, f64),
 }
 
 impl api::Progress for JsProgress<'_> {
@@ -167,42 +172,17 @@ impl Session {
     /// parts, the report's JSON, the typed arrays)}`.
     pub fn solve(&mut self, options: &str, progress: &Function) -> Result<Object, JsError> {
         let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
-        let o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        let mut o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
         let warm = o.warm;
+        let candidates = std::mem::take(&mut o.candidates);
         apply(&mut p, o)?;
         let mut pr = JsProgress { f: progress, last: (String::new(), -1.0) };
         let mut cold = None;
         let state = if warm { &mut self.warm } else { &mut cold };
-        let (problem, mut sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
+        super::frontier::add_candidates(&mut self.problem, &p, state, candidates)?;
+        let (problem, sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
-        let after = Stopwatch::start();
-        let g = geometry::build(&p, problem, &sol);
-        let geometry_s = after.seconds();
-        let out = Object::new();
-        // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
-        // and a slim JSON copy without the per-sample seam points for the UI.
-        let full = serde_json::to_vec(&sol.report).map_err(err)?;
-        // The slim copy: the report with its two per-sample lists moved out for the moment
-        // (not cloned: they are most of the report).
-        let seams = std::mem::take(&mut sol.report.seams);
-        let interior = std::mem::take(&mut sol.report.interior_points);
-        let slim = serde_json::to_string(&sol.report);
-        sol.report.seams = seams;
-        sol.report.interior_points = interior;
-        Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
-        Reflect::set(&out, &"slim".into(), &JsValue::from_str(&slim.map_err(err)?)).ok();
-        Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
-        let serialise_s = after.seconds() - geometry_s;
-        Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
-        // What the worker spent after the solver (not in the report's `seconds`).
-        let timing = Object::new();
-        Reflect::set(&timing, &"geometry".into(), &JsValue::from_f64(geometry_s)).ok();
-        Reflect::set(&timing, &"serialise".into(), &JsValue::from_f64(serialise_s)).ok();
-        Reflect::set(&timing, &"typed_arrays".into(), &JsValue::from_f64(after.seconds() - geometry_s - serialise_s)).ok();
-        for (k, v) in &g.timing {
-            Reflect::set(&timing, &format!("geometry_{k}").into(), &JsValue::from_f64(*v)).ok();
-        }
-        Reflect::set(&out, &"after".into(), &timing).ok();
+        let (out, sol) = reply(&p, problem, sol)?;
         self.solved = Some((p, sol));
         Ok(out)
     }
@@ -284,7 +264,44 @@ impl Session {
     }
 }
 
-struct Quiet;
+/// The reply of a solve (and of showing a stored paneling): `{report, slim, seams, geometry,
+/// after, paneling}` (see [`Session::solve`]; `paneling`: the stored paneling's JSON, for the
+/// page's cache of known panelings).
+pub(super) fn reply(p: &Project, problem: &Problem, mut sol: Solution) -> Result<(Object, Solution), JsError> {
+    let after = Stopwatch::start();
+    let g = geometry::build(p, problem, &sol);
+    let geometry_s = after.seconds();
+    let out = Object::new();
+    // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
+    // and a slim JSON copy without the per-sample seam points for the UI.
+    let full = serde_json::to_vec(&sol.report).map_err(err)?;
+    // The slim copy: the report with its two per-sample lists moved out for the moment
+    // (not cloned: they are most of the report).
+    let seams = std::mem::take(&mut sol.report.seams);
+    let interior = std::mem::take(&mut sol.report.interior_points);
+    let slim = serde_json::to_string(&sol.report);
+    sol.report.seams = seams;
+    sol.report.interior_points = interior;
+    Reflect::set(&out, &"report".into(), &js_sys::Uint8Array::from(&full[..])).ok();
+    Reflect::set(&out, &"slim".into(), &JsValue::from_str(&slim.map_err(err)?)).ok();
+    Reflect::set(&out, &"seams".into(), &JsValue::from_f64(sol.report.seams.len() as f64)).ok();
+    let stored = crate::io::frontier::StoredPaneling::new(&sol.report, &sol.paneling);
+    Reflect::set(&out, &"paneling".into(), &JsValue::from_str(&serde_json::to_string(&stored).map_err(err)?)).ok();
+    let serialise_s = after.seconds() - geometry_s;
+    Reflect::set(&out, &"geometry".into(), &g.to_js()).ok();
+    // What the worker spent after the solver (not in the report's `seconds`).
+    let timing = Object::new();
+    Reflect::set(&timing, &"geometry".into(), &JsValue::from_f64(geometry_s)).ok();
+    Reflect::set(&timing, &"serialise".into(), &JsValue::from_f64(serialise_s)).ok();
+    Reflect::set(&timing, &"typed_arrays".into(), &JsValue::from_f64(after.seconds() - geometry_s - serialise_s)).ok();
+    for (k, v) in &g.timing {
+        Reflect::set(&timing, &format!("geometry_{k}").into(), &JsValue::from_f64(*v)).ok();
+    }
+    Reflect::set(&out, &"after".into(), &timing).ok();
+    Ok((out, sol))
+}
+
+pub(super) struct Quiet;
 impl api::Progress for Quiet {
     fn report(&mut self, _: &str, _: f64) {}
 }
@@ -295,7 +312,7 @@ impl Default for Session {
     }
 }
 
-fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
+pub(super) fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
     let check = |name: &str, v: Option<f64>| -> Result<Option<f64>, JsError> {
         match v {
             Some(x) if !(x.is_finite() && x > 0.0) => Err(err(format!("{name} must be a positive number, got {x}"))),
@@ -317,7 +334,7 @@ fn apply(p: &mut Project, o: SolveOptions) -> Result<(), JsError> {
 /// Solves project `p` on the session's problem (`problem_for`: built once per input, moved to
 /// a new kink threshold) warm-started from `warm` where it fits; the problem comes back for the
 /// render geometry. Every path that solves (solve, compare, export) goes through here.
-fn solve_project<'a>(
+pub(super) fn solve_project<'a>(
     cache: &'a mut Option<(Project, Problem)>,
     p: &Project,
     progress: &mut dyn api::Progress,
@@ -341,7 +358,7 @@ fn solve_problem(problem: &Problem, opts: &api::Options, progress: &mut dyn api:
 /// differs (a kink slider move), otherwise built anew and cached. The key is the project
 /// itself (at kink 1°), a second copy of the input: comparing it costs far less than a solve,
 /// and unlike a fingerprint it cannot match another input.
-fn problem_for<'a>(cache: &'a mut Option<(Project, Problem)>, p: &Project) -> Result<&'a Problem, JsError> {
+pub(super) fn problem_for<'a>(cache: &'a mut Option<(Project, Problem)>, p: &Project) -> Result<&'a Problem, JsError> {
     let key = Project { thresholds: crate::io::project::Thresholds { kink_deg: 1.0, ..p.thresholds }, ..p.clone() };
     match cache {
         Some((k, problem)) if *k == key => problem.set_kink_deg(p.thresholds.kink_deg).map_err(err)?,

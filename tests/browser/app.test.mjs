@@ -1,6 +1,6 @@
 // Browser tests of the page's features, for both backends (WebGPU with the SwiftShader flags,
 // and WebGL2 forced with ?backend=webgl2), on a small generated input that solves fast: files,
-// errors, cancel, panics, sweep, exports, colour modes and picking, autosave. The examples and
+// errors, cancel, panics, the frontier panel, exports, colour modes and picking, autosave. The examples and
 // the timing are in examples.test.mjs and first-paneling.test.mjs.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -205,34 +205,28 @@ for (const backend of BACKENDS) {
       await context.close();
     });
 
-    test('a sweep runs in parallel workers and yields a clickable plot', async () => {
+    test('a frontier runs in parallel workers and yields a clickable chart', async () => {
       const { page, context } = await small();
-      // The page compiled the solver once at load; the sweep's workers only instantiate it.
+      // The page compiled the solver once at load; the frontier's workers only instantiate it.
       const wasmFetches = [];
       const workers = [];
       context.on('request', (r) => { if (r.url().endsWith('/paneling_worker_bg.wasm')) wasmFetches.push(r.url()); });
       page.on('worker', (w) => workers.push(w.url()));
-      const pts = await page.evaluate(() => window.paneling.sweep({ from: 0.5, to: 4, steps: 4 }));
-      assert.equal(pts.length, 4);
-      assert.deepEqual(wasmFetches, [], 'no sweep worker fetches (and compiles) the wasm again');
+      const f = await page.evaluate(() => window.paneling.frontier({ kink_deg: [0.5, 1, 2, 4], divergence_mm: [3] }));
+      assert.equal(f.points.length, 4);
+      assert.equal(f.partial, false);
+      assert.deepEqual(wasmFetches, [], 'no frontier worker fetches (and compiles) the wasm again');
       const cores = await page.evaluate(() => navigator.hardwareConcurrency || 2);
-      assert.equal(workers.length, Math.min(cores, 4), 'one sweep worker per core (at most one per point)');
-      for (const p of pts) assert.ok(p.total_cost > 0);
-      assert.equal(await page.$$eval('#sweep-plot circle.pt', (c) => c.length), 4);
+      assert.equal(workers.length, Math.min(cores, 4), 'one frontier worker per core (at most one per point)');
+      for (const p of f.points) assert.ok(p.total_cost > 0 && p.valid);
+      assert.equal(await page.$$eval('#frontier-chart circle.pt', (c) => c.length), 4);
+      assert.equal(await page.$$eval('#frontier-progress li[data-state="done"]', (c) => c.length), 4);
       // Points may overlap (same cost and kink): dispatch the click on the one wanted.
-      await page.dispatchEvent('#sweep-plot circle.pt[data-kink="4"]', 'click');
-      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 4);
-      assert.match(await page.$eval('#status-text', (e) => e.textContent), /sweep point/);
-      await page.screenshot({ path: `${ARTIFACTS}/${backend}-sweep.png` });
-      // A cancelled sweep settles (rejects) and leaves the shown result alone.
-      const shown = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
-      const c = await page.evaluate(async () => {
-        const p = window.paneling.sweep({ from: 0.5, to: 4, steps: 8 }).then(() => 'resolved', (e) => `rejected: ${e.message}`);
-        window.paneling.cancel();
-        return p;
-      });
-      assert.match(c, /^rejected: cancelled/);
-      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), shown);
+      await page.dispatchEvent('#frontier-chart circle.pt[data-kink="4"]', 'click');
+      await page.waitForFunction(() => window.paneling.report()?.thresholds.kink_deg === 4);
+      assert.match(await page.$eval('#status-text', (e) => e.textContent), /frontier point/);
+      assert.equal(await page.$eval('#frontier-chart circle.pt.sel', (c) => c.dataset.kink), '4');
+      await page.screenshot({ path: `${ARTIFACTS}/${backend}-frontier.png` });
       await context.close();
     });
 

@@ -58,10 +58,10 @@ for (const backend of BACKENDS) {
 
     test('a cancelled export downloads nothing and keeps the result; the next export is complete', async () => {
       const { page, context } = await openSmall(browser, srv, backend);
-      // A sweep point is a solution the main worker does not hold: its export solves it again,
-      // which gives Cancel time to stop it.
-      await page.evaluate(() => window.paneling.sweep({ from: 1, to: 4, steps: 2 }));
-      await page.dispatchEvent('#sweep-plot circle.pt[data-kink="4"]', 'click');
+      // A cancelled solve respawns the main worker, which then holds no solution: the export of
+      // the result shown solves it again, which gives Cancel time to stop it.
+      await page.evaluate(() => window.paneling.solve({ kink_deg: 4 }));
+      await page.evaluate(() => { window.paneling.solve({ kink_deg: 3 }).catch(() => {}); window.paneling.cancel(); });
       const shown = await page.evaluate(() => window.paneling.report());
       assert.equal(shown.thresholds.kink_deg, 4);
       const downloads = [];
