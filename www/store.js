@@ -1,5 +1,6 @@
-// Session autosave in IndexedDB: the input (example name or file bytes), the options, the view
-// and the last result (report + render geometry), restored on reload.
+// Session autosave in IndexedDB: the input (example name or file bytes), the options, the view,
+// the last result (report + render geometry) and the model's frontier (FRONTIER.json's object),
+// restored on reload.
 
 const DB = 'paneling', STORE = 'session', KEY = 'last';
 
