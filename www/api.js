@@ -11,7 +11,7 @@ const WASM_URL = new URL('./pkg/paneling_worker_bg.wasm', import.meta.url);
 let compiled = null;
 
 /// The solver's wasm module, compiled once per page (streaming, off the main thread) and posted
-/// to every worker — the first one, its respawns after a cancel or a crash, the sweep's — which
+/// to every worker — the first one, its respawns after a cancel or a crash, the frontier's — which
 /// then only instantiates it. Resolves to null when the page cannot compile it (a host that
 /// serves .wasm with another MIME type, say): each worker then fetches and compiles it itself
 /// and reports any failure.

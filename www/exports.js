@@ -23,6 +23,13 @@ export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
     const token = app.solving ? null : {};
     if (token) app.solving = token;
     try {
+      // A worker respawned since (a cancel, a crash) or a restored result: the worker gets the
+      // shown paneling back first (no solve), so the export is of what is on screen.
+      const shown = app.shown;
+      if (format !== 'project-json' && shown?.paneling && shown.generation !== app.worker.generation) {
+        await app.worker.showPaneling(shown.paneling, options);
+        shown.generation = app.worker.generation;
+      }
       return await app.worker.export(format, options);
     } finally {
       if (token && app.solving === token) app.solving = null;

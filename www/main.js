@@ -142,7 +142,10 @@ function summaryOf(r) {
 
 /// A solve reply as the page keeps it.
 function resultOf(r, options) {
-  return { reportBytes: r.report, reportBlob: r.reportBlob ?? null, slimText: r.slim, geometry: r.geometry, ms: r.ms, options };
+  // paneling: its stored form (JSON text), which puts it back in a worker without a solve;
+  // generation: the main worker's instance that holds it.
+  return { reportBytes: r.report, reportBlob: r.reportBlob ?? null, slimText: r.slim, geometry: r.geometry, ms: r.ms, options,
+    paneling: r.paneling ?? null, generation: app.worker.generation };
 }
 
 /// The full report (SPEC section 6) of what is shown; parsed on first use.
@@ -367,7 +370,7 @@ function autosave({ now = false } = {}) {
       result: app.shown ? {
         // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
         reportBytes: app.shown.reportBlob ? { blobOf: 'Uint8Array', blob: app.shown.reportBlob } : app.shown.reportBytes,
-        slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options,
+        slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options, paneling: app.shown.paneling ?? null,
       } : null,
       compared: app.compared ?? null,
       frontier: app.frontier ?? null,

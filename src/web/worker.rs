@@ -37,8 +37,7 @@ pub struct SolveOptions {
     pub sharp_auto_deg: Option<Option<f64>>,
     pub seed: Option<u64>,
     /// Warm-start from this session's previous solve when only the kink threshold changed
-    /// (the page's slider; sweeps and exports solve cold, so that a sweep point re-solves to
-    /// the same paneling).
+    /// (the page's slider; frontier points and exports solve cold).
     #[serde(default)]
     pub warm: bool,
     /// Valid panelings the page knows for this model (its last solves, the frontier's points
@@ -247,8 +246,8 @@ impl Session {
         if format == "project-json" {
             return Ok(JsValue::from_str(&p.to_json()));
         }
-        // The page may show a solution another worker found (a sweep point): solve it here too
-        // (the solver is deterministic for a project and seed).
+        // Nothing solved here for these options (the page gives a respawned worker the shown
+        // paneling back with show-paneling first): solve them (deterministic for a seed).
         if self.solved.as_ref().is_none_or(|(q, _)| *q != p) {
             let (_, sol) = solve_project(&mut self.problem, &p, &mut Quiet, &mut None)?;
             self.solved = Some((p, sol));

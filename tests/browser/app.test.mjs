@@ -223,8 +223,8 @@ for (const backend of BACKENDS) {
       assert.equal(await page.$$eval('#frontier-progress li[data-state="done"]', (c) => c.length), 4);
       // Points may overlap (same cost and kink): dispatch the click on the one wanted.
       await page.dispatchEvent('#frontier-chart circle.pt[data-kink="4"]', 'click');
-      await page.waitForFunction(() => window.paneling.report()?.thresholds.kink_deg === 4);
-      assert.match(await page.$eval('#status-text', (e) => e.textContent), /frontier point/);
+      await page.waitForFunction(() => /frontier point/.test(document.getElementById('status-text').textContent));
+      assert.equal(await page.evaluate(() => window.paneling.report().thresholds.kink_deg), 4);
       assert.equal(await page.$eval('#frontier-chart circle.pt.sel', (c) => c.dataset.kink), '4');
       await page.screenshot({ path: `${ARTIFACTS}/${backend}-frontier.png` });
       await context.close();
