@@ -1,4 +1,5 @@
-//! The `paneling` command line (SPEC section 5): solve, baseline, sweep, example, check, bench.
+//! The `paneling` command line (SPEC section 5): solve, baseline, sweep, frontier, example,
+//! check, bench.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -14,11 +15,20 @@ use paneling::problem::Problem;
 use paneling::solve::baseline::KMeansOn;
 use paneling::solve::{self, Method, Options, Progress};
 
+/// sweep, frontier and the frontier benchmark.
+#[path = "paneling/runs.rs"]
+mod runs;
+use runs::{bench_frontier, run_frontier, run_sweep};
+
 #[derive(Parser)]
 #[command(name = "paneling", version, about = "Cost-optimised paneling of freeform surfaces")]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
+    /// Solver threads (default: every core; `bench`: 1 unless given or RAYON_NUM_THREADS is
+    /// set). The result is the same for any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -49,12 +59,29 @@ enum Cmd {
     Sweep {
         #[command(flatten)]
         input: InputArgs,
-        /// Solve every point from scratch (by default a point whose divergence equals the
-        /// previous one's is warm-started from it: fits and registrations are reused).
+        /// Fit every point from scratch (by default a point whose divergence equals the
+        /// previous one's is warm-started from it: fits and registrations are reused). Either
+        /// way each point also gets the valid panelings of the tighter points before it as
+        /// candidates, so a looser point never costs more.
         #[arg(long)]
         cold: bool,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The cost-quality frontier (SPEC section 8): every point of a kink x divergence grid
+    /// solved cold, then each takes the cheapest paneling, found at a point no looser, that is
+    /// valid at its own thresholds.
+    Frontier {
+        #[command(flatten)]
+        input: InputArgs,
+        #[arg(long)]
+        out: PathBuf,
+        /// One row per point (the sweep's columns).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Writes DIR/point-<i>.json, each point's full report evaluated at its thresholds.
+        #[arg(long)]
+        reports: Option<PathBuf>,
     },
     /// Write a built-in dataset (facade, tower, library) as OBJ + project JSON.
     Example {
@@ -89,9 +116,12 @@ struct BenchArgs {
     /// Write one row per case and stage: case,panels,stage,median_s,min_s,max_s,runs.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Solver threads (needs the `parallel` feature; default 1, or RAYON_NUM_THREADS if set).
+    /// Instead of the cases: time `paneling frontier` of this dataset (4 kinks x 2
+    /// divergences) with each of --frontier-threads, side by side, --runs rounds.
     #[arg(long)]
-    threads: Option<usize>,
+    frontier: Option<String>,
+    #[arg(long = "frontier-threads", value_delimiter = ',', default_value = "1,2")]
+    frontier_threads: Vec<usize>,
 }
 
 #[derive(Args, Clone)]
@@ -343,6 +373,10 @@ impl InputArgs {
 }
 
 fn run(cli: Cli) -> Result<(), Fail> {
+    // bench sets its own pool (single-threaded unless asked); elsewhere rayon's default is every core.
+    if let (Some(n), false) = (cli.threads, matches!(cli.cmd, Cmd::Bench(_))) {
+        paneling::par::set_threads(n).map_err(|e| Fail(2, e))?;
+    }
     match cli.cmd {
         Cmd::Solve(a) => run_solve(&a, Run::Solver(Method::Solve)),
         Cmd::Baseline { method, molds, repair, conical, refine, args } => match method.as_str() {
@@ -357,52 +391,12 @@ fn run(cli: Cli) -> Result<(), Fail> {
         Cmd::Sweep { input, cold, out } => run_sweep(&input, cold, &out),
         Cmd::Example { name, out } => run_example(&name, &out),
         Cmd::Check { paths, surface, layout } => run_check(&paths, &surface, &layout),
-        Cmd::Bench(a) => run_bench(&a),
+        Cmd::Frontier { input, out, csv, reports } => run_frontier(&input, &out, csv.as_deref(), reports.as_deref()),
+        Cmd::Bench(a) => run_bench(&a, cli.threads),
     }
 }
 
-fn run_sweep(input: &InputArgs, cold: bool, out: &Path) -> Result<(), Fail> {
-    let (kinks, divergences) = (&input.kink_deg, &input.divergence_mm);
-    for v in kinks.iter().chain(divergences) {
-        if !(v.is_finite() && *v > 0.0) {
-            return Err(Fail(2, format!("sweep: thresholds must be positive numbers, got {v}")));
-        }
-    }
-    let base = load_input(&InputArgs { kink_deg: Vec::new(), divergence_mm: Vec::new(), ..input.clone() })?;
-    let kinks = if kinks.is_empty() { vec![base.thresholds.kink_deg] } else { kinks.to_vec() };
-    let divs = if divergences.is_empty() { vec![base.thresholds.divergence_mm] } else { divergences.to_vec() };
-    const TYPES: [&str; 7] = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic", "custom"];
-    let mut csv = String::from("kink_deg,divergence_mm,total_cost,all_custom_cost,savings,molds,panels");
-    for t in TYPES {
-        csv.push_str(&format!(",molds_{t},panels_{t}"));
-    }
-    csv.push_str(",max_kink_deg,max_divergence_mm,max_deviation_mm,valid,seconds\n");
-    let options = Options::from_project(&base)?;
-    let total = kinks.len() * divs.len();
-    let mut warm = None;
-    // Divergence outer, kink inner: consecutive points share a divergence and warm-start.
-    for (n, (d, k)) in divs.iter().flat_map(|d| kinks.iter().map(move |k| (d, k))).enumerate() {
-        let mut p = base.clone();
-        p.thresholds.kink_deg = *k;
-        p.thresholds.divergence_mm = *d;
-        eprintln!("sweep {}/{total}: kink {k}°, divergence {d} mm", n + 1);
-        let mut bar = Bar::new();
-        if cold {
-            warm = None;
-        }
-        let r = solve::solve_warm(&p, &options, &mut bar, &mut warm)?.report;
-        bar.0.finish_and_clear();
-        let get = |m: &std::collections::BTreeMap<String, usize>, t: &str| m.get(t).copied().unwrap_or(0);
-        csv.push_str(&format!("{k},{d},{},{},{},{},{}", r.total_cost, r.all_custom_cost, r.savings, r.molds.len(), r.panels.len()));
-        for t in TYPES {
-            csv.push_str(&format!(",{},{}", get(&r.summary.molds_by_type, t), get(&r.summary.panels_by_type, t)));
-        }
-        csv.push_str(&format!(",{},{},{},{},{}\n", r.summary.max_kink_deg, r.summary.max_divergence_mm, r.summary.max_deviation_mm, r.valid, r.seconds["total"]));
-    }
-    write_atomic(out, csv.as_bytes())
-}
-
-fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
+fn run_bench(a: &BenchArgs, threads: Option<usize>) -> Result<(), Fail> {
     use paneling::bench::{self, Case};
     if a.runs == 0 || a.runs_big == 0 {
         return Err(Fail(2, "--runs and --runs-big must be at least 1".into()));
@@ -413,7 +407,7 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
     };
     // Single-threaded unless asked: the targets are single-threaded.
     let env = std::env::var("RAYON_NUM_THREADS").ok().filter(|s| !s.is_empty());
-    let threads = match (a.threads, &env) {
+    let threads = match (threads, &env) {
         (Some(n), _) => Some(n),
         (None, Some(v)) => Some(v.parse().map_err(|_| Fail(2, format!("RAYON_NUM_THREADS={v:?} is not a thread count")))?),
         (None, None) => Some(1),
@@ -423,6 +417,9 @@ fn run_bench(a: &BenchArgs) -> Result<(), Fail> {
     }
     let par = if paneling::par::ENABLED { "rayon" } else { "no `parallel` feature" };
     let load = || bench::load_average().map_or("unknown".into(), |l| format!("{l:.2}"));
+    if let Some(name) = &a.frontier {
+        return bench_frontier(name, &a.frontier_threads, a.runs, &load);
+    }
     println!("machine: {}; load average (1 min) at start: {}", bench::Machine::detect(), load());
     println!(
         "threads: {} ({par}); runs: {} per case, {} for generated layouts of ≥ {} panels (--runs-big); medians in seconds",
