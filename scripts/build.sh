@@ -44,6 +44,13 @@ else
 fi
 
 cp -r www/. "$OUT/"
+# fflate (npm, pinned in package.json) writes the published demo's zip in the page: its browser
+# ES module build is copied as it is (no bundler needed, it imports nothing).
+mkdir -p "$OUT/vendor"
+cp node_modules/fflate/esm/browser.js "$OUT/vendor/fflate.js"
+# files.json: every file of the built site, which the page's Publish… copies into the zip.
+(cd "$OUT" && find . -type f ! -name files.json | sed 's|^\./||' | LC_ALL=C sort \
+  | node -e 'let s="";process.stdin.on("data",(d)=>s+=d).on("end",()=>process.stdout.write(JSON.stringify(s.split("\n").filter(Boolean))))' > files.json)
 for f in "$OUT"/pkg/*_bg.wasm; do
   printf '[build] %-28s %9d bytes (%d gzipped)\n' "$(basename "$f")" "$(stat -c %s "$f")" "$(gzip -9c "$f" | wc -c)"
 done

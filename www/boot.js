@@ -5,16 +5,38 @@
 // requests beyond the browser's six connections per host queue up: the worker's come first.)
 import { SolverWorker } from './api.js';
 import { loadSession } from './store.js';
+import { isLink } from './state.js';
+import { isPublished, MODEL_FILE, FRONTIER_FILE } from './site.js';
 
 const params = new URLSearchParams(location.search);
+// A published site (its model and frontier files beside this page) or a link to a view shows
+// what it names, not the autosave.
+const published = isPublished();
 // Crashes before main.js is up (a worker that cannot start, say) wait for its handler.
 const crashes = [];
 const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a) });
-const saved = params.has('fresh') ? Promise.resolve(null) : loadSession();
+const saved = params.has('fresh') || published || isLink(params) ? Promise.resolve(null) : loadSession();
 const name = params.get('example') ?? 'facade';
+/// A published site's files, fetched at once: the frontier's text (null when missing) and why
+/// the model could not be read (null when it was).
+const site = { frontier: null, error: null };
+const fetchText = (f) => fetch(f).then((r) => (r.ok ? r.text() : null), () => null);
+if (published) site.frontier = fetchText(FRONTIER_FILE);
 /// The input asked for and the worker's reply to it (a promise), or null: a session to restore,
 /// or ?example=none.
-const load = saved.then((s) => {
+const load = saved.then(async (s) => {
+  if (published) {
+    const r = await fetch(MODEL_FILE).catch((e) => ({ ok: false, statusText: e.message }));
+    const bytes = r.ok ? await r.arrayBuffer() : null;
+    if (!bytes?.byteLength) {
+      site.error = `${MODEL_FILE} is ${r.ok ? 'empty' : `missing from this site (${r.status ?? ''} ${r.statusText ?? ''})`.replace(/ \)/, ')')}`;
+      return null;
+    }
+    const input = { type: 'load-files', files: [{ name: MODEL_FILE, bytes }], roles: null };
+    const reply = worker.load(input);
+    reply.catch(() => {});
+    return { input, reply };
+  }
   if (s?.input || name === 'none') return null;
   const input = { type: 'load-example', name };
   const reply = worker.load(input);
@@ -22,7 +44,7 @@ const load = saved.then((s) => {
   return { input, reply };
 });
 
-export const early = { worker, saved, load, crashes };
+export const early = { worker, saved, load, crashes, site };
 
 import('./main.js').catch((e) => {
   const li = document.createElement('li');

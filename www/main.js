@@ -8,6 +8,8 @@ import { TYPE_ORDER } from './colors.js';
 import { makeExport } from './exports.js';
 import { makeCompare, renderCompare } from './compare.js';
 import { early } from './boot.js';
+import { makePresent } from './present.js';
+import { makeLinks } from './links.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -335,6 +337,10 @@ function pickSweepPoint(p) {
 
 const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
 const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
+// Presentation mode, links to a view, publishing (publish.js and its zip library load on use).
+const present = makePresent({ app, copyLink: () => links.copyLink() });
+const links = makeLinks({ app, early, present, showError, setStatus });
+const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
 
 // ---------------------------------------------------------------- autosave
 
@@ -428,6 +434,9 @@ function wire() {
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
   for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
+  $('present').addEventListener('click', () => present.enter());
+  $('copy-link').addEventListener('click', () => links.copyLink());
+  $('publish').addEventListener('click', () => publisher().then((p) => p.openDialog(), fail));
   $('panel-info').addEventListener('click', (e) => {
     if (e.target.classList.contains('close')) { $('panel-info').hidden = true; app.view?.setSelected(-1); }
   });
@@ -505,14 +514,17 @@ async function boot() {
   if (saved?.input) {
     await viewP;
     await restore(saved);
+    await links.start(null);
   } else {
     if (first) {
       $('example').value = first.input.name;
-      await load(first.input, { wait: false, reply: first.reply }).then(() => { mark('loaded'); return solve(); }).catch(() => {});
+      await load(first.input, { wait: false, reply: first.reply })
+        .then(() => { mark('loaded'); return links.start(solve); }, () => links.start(null)).catch(() => {});
       await viewP;
     } else {
       await viewP;
       setStatus('idle', 'ready');
+      await links.start(null);
     }
   }
 }
@@ -533,4 +545,10 @@ window.paneling = {
   _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
   _types: TYPE_ORDER,
 };
+// SPEC section 7's state() and publish(), and presentation mode on (true) or off.
+Object.assign(window.paneling, {
+  state: () => links.state(),
+  publish: (o) => publisher().then((p) => p.publish(o)),
+  present: (on = true) => (on ? present.enter() : present.exit()),
+});
 window.paneling.ready = boot();

@@ -7,6 +7,13 @@ const SVG = 'http://www.w3.org/2000/svg';
 const fmt = (x, d = 2) => (x == null || Number.isNaN(x) ? '–' : Number(x).toFixed(d));
 const esc = (s) => String(s).replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`);
 
+/// Applies the colours written as data-bg / data-left attributes through element.style: the
+/// page's Content-Security-Policy refuses style attributes in HTML, not styles set from JS.
+function paint(root) {
+  for (const e of root.querySelectorAll('[data-bg]')) e.style.background = e.dataset.bg;
+  for (const e of root.querySelectorAll('[data-left]')) e.style.left = e.dataset.left;
+}
+
 function el(tag, attrs = {}, parent = null) {
   const e = document.createElementNS(SVG, tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
@@ -22,14 +29,14 @@ export function renderStats(table, report, ms) {
     .concat(Object.keys(s.panels_by_type).filter((t) => !TYPE_ORDER.includes(t)));
   let h = '<thead><tr><th>type</th><th>molds</th><th>panels</th></tr></thead><tbody>';
   for (const t of types) {
-    h += `<tr data-type="${esc(t)}"><td><span class="sw" style="display:inline-block;width:10px;height:10px;background:${css(typeColor(t))}"></span> ${esc(t)}</td>` +
+    h += `<tr data-type="${esc(t)}"><td><span class="sw sw-small" data-bg="${css(typeColor(t))}"></span> ${esc(t)}</td>` +
       `<td>${s.molds_by_type[t] ?? 0}</td><td>${s.panels_by_type[t] ?? 0}</td></tr>`;
   }
   const rows = [
     ['molds', report.molds.length], ['panels', report.panels.length],
     ['total cost', fmt(report.total_cost)], ['all-custom cost', fmt(report.all_custom_cost)],
     ['savings vs custom', `${fmt(100 * report.savings, 1)} %`],
-    ['valid', report.valid ? 'yes' : `<b style="color:#b91c1c">no</b> (${s.violations} violations)`],
+    ['valid', report.valid ? 'yes' : `<b class="invalid">no</b> (${s.violations} violations)`],
     ['max divergence', `${fmt(s.max_divergence_mm)} mm`], ['max kink', `${fmt(s.max_kink_deg)} °`],
     ['max kink (sharp)', `${fmt(s.max_kink_sharp_deg)} °`],
     ['sharp seams', `${s.sharp_seams_marked ?? 0} marked, ${s.sharp_seams_auto ?? 0} found` +
@@ -40,6 +47,7 @@ export function renderStats(table, report, ms) {
   h += '</tbody><tbody>' + rows.map(([k, v]) => `<tr data-key="${k}"><td>${k}</td><td colspan="2">${v}</td></tr>`).join('') + '</tbody>';
   if (report.messages?.length) h += `<tbody><tr><td colspan="3">${report.messages.map(esc).join('<br>')}</td></tr></tbody>`;
   table.innerHTML = h;
+  paint(table);
 }
 
 /// A cumulative histogram (fraction of samples ≤ x) with the threshold marked.
@@ -110,14 +118,14 @@ export function renderLegend(box, view) {
   if (m === 'type') {
     const counts = r.summary.panels_by_type;
     box.innerHTML = '<b>mold type</b><br>' + TYPE_ORDER.filter((t) => counts[t]).map((t) =>
-      `<div data-type="${t}"><span class="sw" style="background:${css(typeColor(t))}"></span>${t} (${counts[t]})</div>`).join('');
+      `<div data-type="${t}"><span class="sw" data-bg="${css(typeColor(t))}"></span>${t} (${counts[t]})</div>`).join('');
   } else if (m === 'mold') {
     const cols = panelColors(r, 'mold');
     const molds = [...r.molds].sort((a, b) => b.panel_count - a.panel_count).slice(0, 8);
     box.innerHTML = '<b>mold</b> (hue) · <b>reuse</b> (saturation)<br>' + molds.map((mo) => {
       const i = r.panels.findIndex((p) => p.mold === mo.id);
       const c = i >= 0 ? [cols[4 * i], cols[4 * i + 1], cols[4 * i + 2]] : [0.5, 0.5, 0.5];
-      return `<div><span class="sw" style="background:${css(c)}"></span>mold ${mo.id} ${mo.type} × ${mo.panel_count}</div>`;
+      return `<div><span class="sw" data-bg="${css(c)}"></span>mold ${mo.id} ${mo.type} × ${mo.panel_count}</div>`;
     }).join('') + (r.molds.length > 8 ? `<div class="muted">… ${r.molds.length - 8} more</div>` : '');
   } else if (m === 'zebra') {
     box.innerHTML = '<b>reflection lines</b><br><span class="muted">stripes bend at kinks</span>';
@@ -127,11 +135,12 @@ export function renderLegend(box, view) {
     const grad = HEAT_STOPS.map((c, i) => `${css(c)} ${i * 25}%`).join(', ');
     const tpos = info.threshold != null ? Math.min(100, (100 * info.threshold) / info.max) : null;
     box.innerHTML = `<b>${info.label}</b>${info.unit ? ` (${info.unit})` : ''}<br>` +
-      `<div class="colorbar" style="position:relative;height:12px;width:160px;background:linear-gradient(to right, ${grad})">` +
-      (tpos != null ? `<div title="limit" style="position:absolute;left:${tpos}%;top:-3px;bottom:-3px;border-left:2px solid #111"></div>` : '') +
-      `</div><div style="display:flex;justify-content:space-between;width:160px"><span>${fmt(info.min)}</span><span>${fmt(info.max)} ${info.unit}</span></div>` +
+      `<div class="colorbar" data-bg="linear-gradient(to right, ${grad})">` +
+      (tpos != null ? `<div title="limit" class="colorbar-limit" data-left="${tpos}%"></div>` : '') +
+      `</div><div class="colorbar-ticks"><span>${fmt(info.min)}</span><span>${fmt(info.max)} ${info.unit}</span></div>` +
       (info.threshold != null ? `<div class="muted">limit ${fmt(info.threshold)} ${info.unit} · max ${fmt(info.dataMax)}</div>` : '');
   }
+  paint(box);
 }
 
 /// A panel's cost share: its panel cost plus its mold's cost split over the mold's panels.
@@ -146,7 +155,7 @@ export function renderPanelInfo(box, report, id) {
   if (!p) { box.hidden = true; return; }
   const mold = report.molds[p.mold];
   box.hidden = false;
-  box.innerHTML = `<b>panel ${p.id}</b> <button type="button" class="close" style="float:right">×</button><table>` + [
+  box.innerHTML = `<b>panel ${p.id}</b> <button type="button" class="close">×</button><table>` + [
     ['type', esc(p.type)], ['mold id', p.mold], ['reuse count', mold?.panel_count ?? 1],
     ['mold params', esc(Object.entries(mold?.params ?? {}).map(([k, v]) => `${k} ${fmt(v, 3)}`).join(', ') || '–')],
     ['area', `${fmt(p.area_m2)} m²`], ['max divergence', `${fmt(p.max_divergence_mm)} mm`],
@@ -173,7 +182,8 @@ export function renderCostTable(tbody, table, onChange) {
 export function renderTypes(box, enabled, onChange) {
   box.innerHTML = TYPE_ORDER.filter((t) => t !== 'custom').map((t) =>
     `<label><input type="checkbox" value="${t}" ${enabled.includes(t) ? 'checked' : ''}> ` +
-    `<span class="sw" style="display:inline-block;width:10px;height:10px;background:${css(typeColor(t))}"></span> ${t}</label>`).join('');
+    `<span class="sw sw-small" data-bg="${css(typeColor(t))}"></span> ${t}</label>`).join('');
+  paint(box);
   box.querySelectorAll('input').forEach((c) => c.addEventListener('change', () =>
     onChange([...box.querySelectorAll('input:checked')].map((x) => x.value))));
 }

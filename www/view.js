@@ -153,30 +153,53 @@ export class View {
     return this.v.pick((clientX - r.left) * sx, (clientY - r.top) * sy);
   }
 
+  /// Mouse, pen and touch through pointer events: one pointer orbits (pans with the right or
+  /// middle button or shift), two touching pointers pinch-zoom and pan by their midpoint.
   bindMouse() {
     const c = this.canvas;
     let drag = null;
+    const touches = new Map(); // pointerId → {x, y} of the pointers down
+    let pinch = null;          // {d, mx, my} of the two pointers at the last move
+    const two = () => {
+      const [a, b] = [...touches.values()];
+      return { d: Math.hypot(a.x - b.x, a.y - b.y), mx: (a.x + b.x) / 2, my: (a.y + b.y) / 2 };
+    };
     c.addEventListener('contextmenu', (e) => e.preventDefault());
     c.addEventListener('pointerdown', (e) => {
       c.setPointerCapture(e.pointerId);
+      touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (touches.size === 2) { pinch = two(); drag = null; return; }
       drag = { x: e.clientX, y: e.clientY, x0: e.clientX, y0: e.clientY, pan: e.button === 2 || e.button === 1 || e.shiftKey };
     });
     c.addEventListener('pointermove', (e) => {
+      if (touches.has(e.pointerId)) touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      const dpr = window.devicePixelRatio || 1;
+      if (pinch && touches.size === 2) {
+        const p = two();
+        if (p.d > 0 && pinch.d > 0) this.v.zoom(pinch.d / p.d);
+        this.v.pan((p.mx - pinch.mx) * dpr, (p.my - pinch.my) * dpr);
+        pinch = p;
+        this.requestRender();
+        return;
+      }
       if (!drag) return;
       const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
       drag.x = e.clientX;
       drag.y = e.clientY;
-      const dpr = window.devicePixelRatio || 1;
       if (drag.pan) this.v.pan(dx * dpr, dy * dpr);
       else this.v.orbit(dx, dy);
       this.requestRender();
     });
-    c.addEventListener('pointerup', (e) => {
-      if (drag && Math.hypot(e.clientX - drag.x0, e.clientY - drag.y0) < 4 && e.button === 0) {
+    const up = (e) => {
+      touches.delete(e.pointerId);
+      if (pinch) { if (touches.size < 2) pinch = null; drag = null; return; }
+      if (e.type === 'pointerup' && drag && Math.hypot(e.clientX - drag.x0, e.clientY - drag.y0) < 4 && e.button === 0) {
         this.onPick(this.pickAt(e.clientX, e.clientY));
       }
       drag = null;
-    });
+    };
+    c.addEventListener('pointerup', up);
+    c.addEventListener('pointercancel', up);
     c.addEventListener('wheel', (e) => {
       e.preventDefault();
       this.v.zoom(Math.exp(e.deltaY * 0.0015));

@@ -100,6 +100,52 @@ pub struct Project {
     pub importance_values: Option<Vec<f64>>,
     #[serde(default)]
     pub seed: u64,
+    /// What the page's presentation mode and a published demo show: title, notes, and the
+    /// currency label and factor the cost panel applies to the cost table's units. The solver
+    /// never reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub presentation: Option<Presentation>,
+}
+
+/// The optional `presentation` object of a project (docs/formats.md).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Presentation {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<String>,
+    /// A label written next to costs, e.g. "€".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub currency: Option<String>,
+    /// Money per cost-table unit: the cost panel shows `total_cost × cost_factor`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_factor: Option<f64>,
+}
+
+/// Longest title, notes and currency label accepted (characters), so a hostile file cannot
+/// fill the page.
+const MAX_TITLE: usize = 200;
+const MAX_NOTES: usize = 4000;
+const MAX_CURRENCY: usize = 12;
+
+impl Presentation {
+    fn check(&self, file: &str) -> Result<(), InputError> {
+        let long = |name: &str, v: &Option<String>, max: usize| match v {
+            Some(s) if s.chars().count() > max => Err(InputError::element(file, &format!("presentation.{name}"),
+                ErrorKind::OutOfRange, format!("{} characters, at most {max} are allowed", s.chars().count()))),
+            _ => Ok(()),
+        };
+        long("title", &self.title, MAX_TITLE)?;
+        long("notes", &self.notes, MAX_NOTES)?;
+        long("currency", &self.currency, MAX_CURRENCY)?;
+        if let Some(f) = self.cost_factor {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(InputError::element(file, "presentation.cost_factor", ErrorKind::OutOfRange,
+                    format!("{f} is not a positive number")));
+            }
+        }
+        Ok(())
+    }
 }
 
 fn default_units() -> String {
@@ -130,6 +176,7 @@ impl Project {
             importance: None,
             importance_values: None,
             seed: 0,
+            presentation: None,
         }
     }
 
@@ -168,6 +215,9 @@ impl Project {
             return Err(InputError::element(file, "version", ErrorKind::OutOfRange,
                 format!("version {} is not supported (this program reads version 1)", p.version)));
         }
+        if let Some(pr) = &p.presentation {
+            pr.check(file)?;
+        }
         Ok(p)
     }
 
@@ -181,5 +231,49 @@ impl Project {
     }
     pub fn layout_vertices(&self) -> Vec<DVec3> {
         self.layout.vertices.iter().map(|v| DVec3::from_array(*v)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny() -> serde_json::Value {
+        serde_json::json!({"format": "paneling-project", "version": 1,
+            "surface": {"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "triangles": [[0, 1, 2]]},
+            "layout": {"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]]}})
+    }
+
+    #[test]
+    fn presentation_is_read_and_kept() {
+        let mut v = tiny();
+        v["presentation"] = serde_json::json!({"title": "Hall <b>", "notes": "n", "currency": "€", "cost_factor": 850});
+        let p = Project::from_bytes("p.json", v.to_string().as_bytes()).unwrap();
+        let pr = p.presentation.as_ref().unwrap();
+        assert_eq!(pr.title.as_deref(), Some("Hall <b>"));
+        assert_eq!(pr.currency.as_deref(), Some("€"));
+        assert_eq!(pr.cost_factor, Some(850.0));
+        let again = Project::from_bytes("p.json", p.to_json().as_bytes()).unwrap();
+        assert_eq!(again, p);
+    }
+
+    #[test]
+    fn no_presentation_writes_none() {
+        let p = Project::from_bytes("p.json", tiny().to_string().as_bytes()).unwrap();
+        assert!(p.presentation.is_none());
+        assert!(!p.to_json().contains("presentation"));
+    }
+
+    #[test]
+    fn bad_presentation_names_the_field() {
+        for (field, value) in [("cost_factor", serde_json::json!(-2)), ("title", serde_json::json!("x".repeat(201)))] {
+            let mut v = tiny();
+            v["presentation"] = serde_json::json!({ field: value });
+            let e = Project::from_bytes("p.json", v.to_string().as_bytes()).unwrap_err().to_string();
+            assert!(e.contains(&format!("presentation.{field}")), "{e}");
+        }
+        let mut v = tiny();
+        v["presentation"] = serde_json::json!({"cost_factor": "much"});
+        assert!(Project::from_bytes("p.json", v.to_string().as_bytes()).is_err());
     }
 }

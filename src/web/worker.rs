@@ -71,6 +71,8 @@ struct InputSummary<'a> {
     has_importance: bool,
     /// The built-in cost tables, for the page's editable table.
     presets: [crate::cost::CostTable; 2],
+    /// The project's title, notes, currency and cost factor for presentation mode, or null.
+    presentation: Option<&'a crate::io::project::Presentation>,
 }
 
 /// One loaded input and its last solution.
@@ -377,6 +379,7 @@ impl Session {
             costs: &p.costs, types: &p.types,
             has_importance: p.importance.is_some() || p.importance_values.is_some(),
             presets: [crate::cost::CostTable::glass(), crate::cost::CostTable::metal()],
+            presentation: p.presentation.as_ref(),
         })
         .expect("summary serialises")
     }
