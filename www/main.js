@@ -550,5 +550,8 @@ Object.assign(window.paneling, {
   state: () => links.state(),
   publish: (o) => publisher().then((p) => p.publish(o)),
   present: (on = true) => (on ? present.enter() : present.exit()),
+  // For tests: the cameras of the view and of the A/B split's B side.
+  _presentCameraA: () => app.view?.camera() ?? null,
+  _presentCameraB: () => present.ab.viewB?.camera() ?? null,
 });
 window.paneling.ready = boot();

@@ -18,14 +18,16 @@ const TYPES = {
   '.svg': 'image/svg+xml', '.wgsl': 'text/plain; charset=utf-8',
 };
 
-/// Serves dist/ under `prefix` (a sub-path, to check that every URL is relative).
-export function serve(prefix = '/app/') {
+/// Serves dist/ (or `root`, e.g. an unzipped published site) under `prefix` (a sub-path, to
+/// check that every URL is relative). `hook(rel, res)` may answer a request itself (true).
+export function serve(prefix = '/app/', { root = DIST, hook = null } = {}) {
   const server = http.createServer((req, res) => {
     const url = new URL(req.url, 'http://x');
     if (!url.pathname.startsWith(prefix)) { res.writeHead(404); res.end('outside the app'); return; }
     let rel = decodeURIComponent(url.pathname.slice(prefix.length)) || 'index.html';
-    const file = path.join(DIST, path.normalize(rel));
-    if (!file.startsWith(DIST) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); res.end('not found'); return; }
+    if (hook?.(rel, res)) return;
+    const file = path.join(root, path.normalize(rel));
+    if (!file.startsWith(root) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); res.end('not found'); return; }
     res.writeHead(200, { 'content-type': TYPES[path.extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store' });
     fs.createReadStream(file).pipe(res);
   });
