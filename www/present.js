@@ -187,9 +187,10 @@ export function makePresent({ app, copyLink }) {
     if (!want) { cancelAnimationFrame(turning); turning = 0; turnButton.classList.remove('on'); return; }
     turnButton.classList.add('on');
     let last = performance.now();
+    // 0.026 px/ms of orbit (0.01 rad per px): about 15° a second.
     const tick = (t) => {
       const v = app.view;
-      if (v) { v.v.orbit((t - last) * 0.04, 0); v.requestRender(); }
+      if (v) { v.v.orbit((t - last) * 0.026, 0); v.requestRender(); }
       last = t;
       turning = requestAnimationFrame(tick);
     };

@@ -20,8 +20,8 @@ const LINK_KEYS = ['k', 'd', 'dev', 'fk', 'pk', 'cam', 'mode', 'costs', 'types',
 
 /// Shortest text that reads back to the same float64 (JS's own number printing).
 const num = (x) => String(Number(x));
-/// Six significant digits: a camera read back from the link frames the same view.
-const cam6 = (x) => String(Number(Number(x).toPrecision(6)));
+/// Nine significant digits: the camera is float32, which nine digits give back exactly.
+const cam9 = (x) => String(Number(Number(x).toPrecision(9)));
 
 /// The query string (without `?`) of a view. `s`: {example, options: {kink_deg, divergence_mm,
 /// deviation_mm, costs, types, sharp_auto_deg}, grid: {kink_deg, divergence_mm} | null, point:
@@ -45,7 +45,7 @@ export function encodeState(s) {
   if (Array.isArray(o.types) && o.types.join() !== DEFAULT_TYPES.join()) q.set('types', o.types.join(','));
   if (o.sharp_auto_deg != null) q.set('crease', num(o.sharp_auto_deg));
   if (s.mode && s.mode !== 'type') q.set('mode', s.mode);
-  if (s.camera?.length === 6) q.set('cam', s.camera.map(cam6).join(','));
+  if (s.camera?.length === 6) q.set('cam', s.camera.map(cam9).join(','));
   if (s.present) q.set('present', '');
   // Commas are fine in a query: left readable.
   return q.toString().replace(/%2C/g, ',').replace(/present=(&|$)/, 'present$1');

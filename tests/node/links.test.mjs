@@ -18,7 +18,10 @@ test('a plain solve round trips through the URL', () => {
   assert.deepEqual(back.options.types, ['plane', 'cone']);
   assert.equal(back.options.sharp_auto_deg, 20);
   assert.equal(back.mode, 'kink');
-  assert.deepEqual(back.camera, [0.1, -2.5, 3, 1.23457, 5, 6]);
+  assert.deepEqual(back.camera, [0.1, -2.5, 3, 1.23456780, 5, 6]);
+  const f32 = Array.from(new Float32Array([0.1, -2.5, 3, 1.2345678, 5, 6]));
+  const cam = decodeState(q(encodeState({ camera: f32 }))).camera;
+  assert.deepEqual(Array.from(new Float32Array(cam)), f32, 'a float32 camera reads back exactly');
   assert.equal(back.present, true);
   assert.ok(isLink(q(text)));
   assert.ok(!isLink(q('example=facade&present')), 'an example name alone is not a link to a view');
