@@ -86,7 +86,8 @@ function main() {
   fs.writeFileSync(modelPath, JSON.stringify(project));
   nativeFrontier(o, modelPath, path.join(out, FRONTIER_FILE));
 
-  const files = JSON.parse(fs.readFileSync(listFile, 'utf8')).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE);
+  // The list goes along: a published site can be published again from its page.
+  const files = [FILES_LIST, ...JSON.parse(fs.readFileSync(listFile, 'utf8')).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE)];
   for (const n of files) {
     const dst = path.join(out, n);
     fs.mkdirSync(path.dirname(dst), { recursive: true });

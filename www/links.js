@@ -10,8 +10,8 @@ import { isPublished, parseSiteJson, checkFrontier, pickPoint, FRONTIER_FILE, MO
 
 const $ = (id) => document.getElementById(id);
 
-/// `ctx`: {app, early (boot.js), present (present.js), showError, setStatus}.
-export function makeLinks({ app, early, present, showError, setStatus }) {
+/// `ctx`: {app, early (boot.js), present (present.js), showError, setStatus, setControls}.
+export function makeLinks({ app, early, present, showError, setStatus, setControls }) {
   const published = isPublished();
 
   function state() {
@@ -90,6 +90,8 @@ export function makeLinks({ app, early, present, showError, setStatus }) {
           if (p) await window.paneling.show(p);
           else await solve(link.options);
         } else if (link.point && link.grid) {
+          // The link's other settings (costs, types, deviation) first: the frontier uses them.
+          setControls(link.options);
           setStatus('solving', 'computing the linked frontier…', 0);
           await window.paneling.frontier({ ...link.options, kink_deg: link.grid.kink_deg, divergence_mm: link.grid.divergence_mm });
           await window.paneling.show(link.point);

@@ -339,7 +339,7 @@ const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
 const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
 // Presentation mode, links to a view, publishing (publish.js and its zip library load on use).
 const present = makePresent({ app, copyLink: () => links.copyLink() });
-const links = makeLinks({ app, early, present, showError, setStatus });
+const links = makeLinks({ app, early, present, showError, setStatus, setControls });
 const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
 
 // ---------------------------------------------------------------- autosave

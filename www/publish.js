@@ -35,8 +35,10 @@ export function presentationOf(o, base = {}) {
 export async function siteFiles({ projectText, frontier, title }) {
   const r = await fetch(FILES_LIST);
   if (!r.ok) throw new Error(`publish: ${FILES_LIST} is missing (${r.status}): this page was not built by scripts/build.sh`);
-  const names = (await r.json()).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE);
-  const files = {};
+  const listText = await r.text();
+  const names = JSON.parse(listText).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE);
+  // The list goes along: a published site can be published again.
+  const files = { [FILES_LIST]: strToU8(listText) };
   await Promise.all(names.map(async (n) => {
     const f = await fetch(n);
     if (!f.ok) throw new Error(`publish: cannot read ${n} from this page (${f.status})`);
