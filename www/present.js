@@ -142,9 +142,8 @@ export function makePresent({ app, copyLink }) {
         (e) => { chartBox.textContent = `frontier chart unavailable: ${e.message}`; });
       return;
     }
-    const all = f.all_custom_cost ?? f.points.find((q) => q.summary)?.all_custom_cost ?? null;
-    const local = shown.point?.local_cost ?? null;
-    chart(chartBox, f, { shown: shown.point, references: { all_custom: all, local }, onPick: (q) => showPoint(q) });
+    // The local-fit reference is each point's own `local_cost` (the chart's default).
+    chart(chartBox, f, { shown: shown.point, references: { all_custom: f.all_custom_cost ?? null }, onPick: (q) => showPoint(q) });
   }
 
   function renderSlider(f) {
