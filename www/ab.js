@@ -4,6 +4,7 @@
 // Either side's orbit, pan or zoom moves both: the camera is copied across every frame the
 // split is open. Each half carries a label with its thresholds and cost (as text).
 import { View } from './view.js';
+import { pointOptions } from './frontier.js';
 
 const $ = (id) => document.getElementById(id);
 const same = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
@@ -28,8 +29,7 @@ export function makeAB({ app, money }) {
     pointB = p;
     const paneling = frontier.panelings?.[p.paneling];
     if (!paneling) throw new Error(`the frontier holds no paneling for ${describe(p)}`);
-    const options = { ...(app.shown?.options ?? {}), kink_deg: p.kink_deg, divergence_mm: p.divergence_mm };
-    const r = await app.worker.afterLoad({ type: 'show-paneling', paneling, options });
+    const r = await app.worker.showPaneling(paneling, pointOptions(frontier, p, app.presets));
     if (pointB !== p || !state.on) return;
     const slim = typeof r.slim === 'string' ? JSON.parse(r.slim) : r.slim;
     viewB.setResult(slim, r.geometry, { thresholds: slim.thresholds });

@@ -7,8 +7,9 @@
 // The zip is written by fflate (npm, vendored into dist/vendor by scripts/build.sh): a small,
 // well-kept, dependency-free zip library that runs in the page and in Node.
 import { zipSync, strToU8 } from './vendor/fflate.js';
-import { publishedIndex, FILES_LIST, MODEL_FILE, FRONTIER_FILE, checkFrontier } from './site.js';
+import { publishedIndex, FILES_LIST, MODEL_FILE, FRONTIER_FILE, checkFrontier, pickPoint } from './site.js';
 import { download } from './exports.js';
+import { pointOptions } from './frontier.js';
 
 const DEFAULT_KINKS = [0.5, 1, 2, 4];
 
@@ -72,8 +73,10 @@ export function makePublish({ app, uiOptions, setStatus, fail }) {
       const presentation = presentationOf(o, app.inputSummary?.presentation ?? {});
       const frontier = checkFrontier(await frontierFor(o), 'the frontier');
       setStatus('solving', 'publishing…');
-      // The project as the frontier was computed for it, at the shown point's thresholds.
-      const project = JSON.parse(await app.worker.export('project-json', { ...uiOptions(), ...(app.shown?.options ?? {}) }));
+      // The project with the frontier's settings, at the shown point's thresholds (the site
+      // opens on it) or the middle of the quality slider's.
+      const shown = app.frontierShown && frontier.points.includes(app.frontierShown) ? app.frontierShown : pickPoint(frontier.points, null);
+      const project = JSON.parse(await app.worker.export('project-json', pointOptions(frontier, shown, app.presets)));
       if (Object.keys(presentation).length) project.presentation = presentation;
       else delete project.presentation;
       const files = await siteFiles({ projectText: JSON.stringify(project), frontier, title: presentation.title });

@@ -137,8 +137,8 @@ pub struct Frontier {
 }
 
 /// The hash that identifies a model: FNV-1a (64 bit) of the project's canonical JSON (serde's
-/// compact form, keys in struct order, the costs as the resolved table) with `thresholds` and
-/// `seed` left out, as 16 hex digits.
+/// compact form, keys in struct order, the costs as the resolved table) with `thresholds`,
+/// `seed` and `presentation` (title, notes, currency: not the model) left out, as 16 hex digits.
 /// A frontier of another surface, layout, cost table, type set or sampling has another hash.
 pub fn project_hash(project: &Project) -> String {
     // A preset name and the same table written out are the same costs.
@@ -150,6 +150,7 @@ pub fn project_hash(project: &Project) -> String {
     if let Some(o) = v.as_object_mut() {
         o.remove("thresholds");
         o.remove("seed");
+        o.remove("presentation");
     }
     let text = serde_json::to_string(&v).expect("a value serialises");
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

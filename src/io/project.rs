@@ -265,6 +265,14 @@ mod tests {
     }
 
     #[test]
+    fn presentation_does_not_change_the_model_hash() {
+        let p = Project::from_bytes("p.json", tiny().to_string().as_bytes()).unwrap();
+        let mut q = p.clone();
+        q.presentation = Some(Presentation { title: Some("Hall".into()), cost_factor: Some(2.0), ..Default::default() });
+        assert_eq!(crate::io::frontier::project_hash(&p), crate::io::frontier::project_hash(&q));
+    }
+
+    #[test]
     fn bad_presentation_names_the_field() {
         for (field, value) in [("cost_factor", serde_json::json!(-2)), ("title", serde_json::json!("x".repeat(201)))] {
             let mut v = tiny();
