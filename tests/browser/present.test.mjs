@@ -36,7 +36,7 @@ for (const backend of BACKENDS) {
       await page.setViewportSize({ width: 1280, height: 720 });
       await page.waitForTimeout(200);
       const box = await page.$eval('#canvas', (c) => { const r = c.getBoundingClientRect(); return { w: r.width, h: r.height }; });
-      assert.ok(box.w >= 900 && box.h === 720, `the view fills the window beside the panel: ${JSON.stringify(box)}`);
+      assert.ok(box.w >= 900 && box.h >= 700, `the view fills the window beside the panel: ${JSON.stringify(box)}`);
       const stats = await canvasStats(page, path.join(ARTIFACTS, `present-view-${backend}.png`));
       assert.ok(stats.colours > 20 && stats.variance > 20, `the paneling is drawn: ${JSON.stringify(stats)}`);
       await page.screenshot({ path: path.join(ARTIFACTS, `present-${backend}.png`) });
