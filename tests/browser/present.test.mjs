@@ -11,7 +11,8 @@ import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } 
 const srv = await serve('/app/');
 after(() => srv.close());
 
-export const GRID = { kink_deg: [0.3, 1.5, 6], divergence_mm: [3] };
+// Divergence 0.3 mm costs more than 3 mm on grid12: the frontier is not flat.
+export const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.3, 3] };
 
 /// Opens grid12, computes the frontier and enters presentation mode; returns the page.
 export async function presenting(browser, backend, query = '') {
@@ -50,17 +51,22 @@ for (const backend of BACKENDS) {
       });
       assert.ok(points.length >= 2, `a frontier with points: ${points.length}`);
       const runs = await page.evaluate(() => window.paneling.metrics().solver_runs);
+      const shows = (p) => page.waitForFunction(({ k, d, c }) => {
+        const r = window.paneling.report();
+        return r?.total_cost === c && r.thresholds.kink_deg === k && r.thresholds.divergence_mm === d;
+      }, { k: p.kink_deg, d: p.divergence_mm, c: p.total_cost });
+      assert.ok(points[0].total_cost > points[points.length - 1].total_cost, 'the finest point costs more than the cheapest');
       await page.$eval('#present-slider', (s) => { s.value = '0'; s.dispatchEvent(new Event('input')); });
-      await page.waitForFunction((c) => window.paneling.report()?.total_cost === c, points[0].total_cost);
+      await shows(points[0]);
       for (let i = 1; i < points.length; i++) {
         await page.keyboard.press('ArrowRight');
-        await page.waitForFunction((c) => window.paneling.report()?.total_cost === c, points[i].total_cost);
+        await shows(points[i]);
         assert.equal(await page.$eval('#present-slider', (s) => Number(s.value)), i);
         const total = await page.$eval('#present-panel .p-total', (e) => e.textContent);
         assert.equal(total.replace(/[^\d.]/g, ''), String(Number(points[i].total_cost.toFixed(1))).replace(/\.0$/, ''), total);
       }
       await page.keyboard.press('ArrowLeft');
-      await page.waitForFunction((c) => window.paneling.report()?.total_cost === c, points[points.length - 2].total_cost);
+      await shows(points[points.length - 2]);
       assert.equal(await page.evaluate(() => window.paneling.metrics().solver_runs), runs, 'no solver run while stepping');
 
       // A/B: the shown point on the left, another on the right, both costs written.
@@ -68,7 +74,7 @@ for (const backend of BACKENDS) {
       await page.waitForFunction(() => /B · .*\d/.test(document.getElementById('ab-label-b')?.textContent ?? ''));
       const [a, b] = await Promise.all(['#ab-label-a', '#ab-label-b'].map((s) => page.$eval(s, (e) => e.textContent)));
       assert.notEqual(a, b);
-      for (const l of [a, b]) assert.match(l, /kink ≤ [\d.]+°, divergence ≤ 3 mm · [\d,.]+/);
+      for (const l of [a, b]) assert.match(l, /kink ≤ [\d.]+°, divergence ≤ [\d.]+ mm · [\d,.]+/);
       await page.waitForTimeout(300);
       const half = await page.$eval('#canvas-b', (c) => c.getBoundingClientRect().width);
       assert.ok(half > 300, 'B takes half the view');

@@ -15,7 +15,7 @@ const app = await serve('/app/');
 after(() => app.close());
 const backend = BACKENDS[0];
 const TITLE = '<img src=x onerror=alert(1)> Hall façade';
-const GRID = { kink_deg: [0.3, 1.5, 6], divergence_mm: [3] };
+const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.3, 3] };
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-site-'));
 after(() => fs.rmSync(tmp, { recursive: true, force: true }));
@@ -82,7 +82,7 @@ describe('publish', () => {
       for (const p of f.points.filter((q) => q.valid)) await window.paneling.show(p);
       return f.points.length;
     });
-    assert.equal(n, GRID.kink_deg.length);
+    assert.equal(n, GRID.kink_deg.length * GRID.divergence_mm.length);
     assert.equal(await o.page.evaluate(() => window.paneling.metrics().solver_runs), 0, 'no solver run for any point');
     assert.deepEqual(o.log.foreign, [], 'no request left the origin');
     assert.deepEqual(o.log.errors, []);
