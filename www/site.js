@@ -35,9 +35,22 @@ export function parseSiteJson(name, text) {
   try {
     return JSON.parse(text);
   } catch (e) {
-    const end = /end of (JSON )?input|Unterminated|Unexpected end/i.test(e.message);
-    throw new Error(`${name} ${end ? 'is truncated (it ends too early)' : `is not valid JSON (${e.message})`}`);
+    throw new Error(`${name} ${unclosed(text) ? 'is truncated (it ends too early)' : `is not valid JSON (${e.message})`}`);
   }
+}
+
+/// Whether JSON text ends inside a string, an array or an object: cut off, whatever the JSON
+/// parser's message (it differs between engines) says.
+function unclosed(text) {
+  let depth = 0, str = false;
+  for (let i = 0; i < text.length; i++) {
+    const c = text[i];
+    if (str) { if (c === '\\') i++; else if (c === '"') str = false; }
+    else if (c === '"') str = true;
+    else if (c === '{' || c === '[') depth++;
+    else if (c === '}' || c === ']') depth--;
+  }
+  return str || depth > 0;
 }
 
 /// Light checks of a frontier object (the worker checks it fully on loadFrontier).
