@@ -74,6 +74,20 @@ try {
       if (log.foreign.length) throw new Error(`load ${i + 1}: requests left the origin: ${log.foreign.join(', ')}`);
       times.push(m.firstPaneling);
       console.log(`# load ${i + 1}: first frame with the paneling ${(m.firstPaneling / 1000).toFixed(2)} s`);
+      if (i === runs - 1) {
+        // Where the last load's time went: its boot marks, then the frontier's check and a
+        // second point's show timed again (the model's seams are sampled by then).
+        const b = await page.evaluate(async () => {
+          const f = window.paneling.frontier();
+          const t0 = performance.now();
+          await window.paneling.loadFrontier(f);
+          const t1 = performance.now();
+          await window.paneling.show(f.points.find((p) => p !== window.paneling.frontier().points[0]) ?? f.points[0]);
+          return { boot: window.paneling.metrics().boot, check: t1 - t0, show: performance.now() - t1 };
+        });
+        const marks = Object.entries(b.boot).map(([k, v]) => `${k} ${(v / 1000).toFixed(2)} s`).join(', ');
+        console.log(`# last load: boot marks ${marks}; first frame ${(m.firstPaneling / 1000).toFixed(2)} s; loadFrontier again ${(b.check / 1000).toFixed(2)} s; show(another point) ${(b.show / 1000).toFixed(2)} s`);
+      }
       await context.close();
     }
   } finally {
