@@ -152,8 +152,10 @@ export function makePresent({ app, copyLink }) {
     abButton.hidden = order.length < 2;
     slider.max = String(Math.max(0, order.length - 1));
     const i = order.findIndex((q) => sameView(q, shown.point));
-    if (i >= 0) slider.value = String(i);
-    const q = i >= 0 ? order[i] : null;
+    // A newer point asked for and not shown yet keeps its place on the slider.
+    const waiting = pending && !sameView(pending, shown.point);
+    if (i >= 0 && !waiting) slider.value = String(i);
+    const q = waiting ? pending : i >= 0 ? order[i] : null;
     sliderOut.textContent = q ? `kink ≤ ${q.kink_deg}°, divergence ≤ ${q.divergence_mm} mm` : 'not a frontier point';
   }
 
@@ -163,7 +165,7 @@ export function makePresent({ app, copyLink }) {
     try {
       await window.paneling.show(q);
     } catch (e) {
-      if (pending === q) toast(e.message);
+      if (pending === q) { pending = null; toast(e.message); refresh(); }
     }
   }
 

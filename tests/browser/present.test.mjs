@@ -51,9 +51,11 @@ for (const backend of BACKENDS) {
       });
       assert.ok(points.length >= 2, `a frontier with points: ${points.length}`);
       const runs = await page.evaluate(() => window.paneling.metrics().solver_runs);
+      // The report, then the panel (after the page's paneling:shown event) show point p.
       const shows = (p) => page.waitForFunction(({ k, d, c }) => {
         const r = window.paneling.report();
-        return r?.total_cost === c && r.thresholds.kink_deg === k && r.thresholds.divergence_mm === d;
+        return r?.total_cost === c && r.thresholds.kink_deg === k && r.thresholds.divergence_mm === d &&
+          document.querySelector('#present-panel .p-point').textContent === `kink ≤ ${k}°, divergence ≤ ${d} mm`;
       }, { k: p.kink_deg, d: p.divergence_mm, c: p.total_cost });
       assert.ok(points[0].total_cost > points[points.length - 1].total_cost, 'the finest point costs more than the cheapest');
       await page.$eval('#present-slider', (s) => { s.value = '0'; s.dispatchEvent(new Event('input')); });
