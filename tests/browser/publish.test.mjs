@@ -45,6 +45,15 @@ describe('publish', () => {
       for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
       return btoa(s);
     }, { grid: GRID, title: TITLE });
+    // The same through the Publish… dialog: a zip download named after the title.
+    await page.click('#publish');
+    await page.waitForSelector('#publish-dialog[open]');
+    assert.equal(await page.inputValue('#publish-dialog input[name=kink_deg]'), GRID.kink_deg.join(', '), 'the computed frontier\'s grid');
+    await page.fill('#publish-dialog input[name=title]', 'From the dialog');
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#publish-dialog button[value=publish]')]);
+    assert.equal(dl.suggestedFilename(), 'From_the_dialog-site.zip');
+    const fromDialog = unzipSync(new Uint8Array(fs.readFileSync(await dl.path())));
+    assert.equal(JSON.parse(new TextDecoder().decode(fromDialog['model.paneling.json'])).presentation.title, 'From the dialog');
     await context.close();
     const zip = Buffer.from(b64, 'base64');
     fs.writeFileSync(path.join(ARTIFACTS, 'published-grid12.zip'), zip);
