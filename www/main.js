@@ -10,6 +10,8 @@ import { makeFrontier, frontierCsv } from './frontier.js';
 import { Known } from './known.js';
 import { makeCompare, renderCompare } from './compare.js';
 import { early } from './boot.js';
+import { makePresent } from './present.js';
+import { makeLinks } from './links.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -350,6 +352,10 @@ function exportFrontier(kind) {
 
 const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
 const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
+// Presentation mode, links to a view, publishing (publish.js and its zip library load on use).
+const present = makePresent({ app, copyLink: () => links.copyLink() });
+const links = makeLinks({ app, early, present, showError, setStatus, setControls });
+const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
 
 // ---------------------------------------------------------------- autosave
 
@@ -452,6 +458,9 @@ function wire() {
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
   for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
+  $('present').addEventListener('click', () => present.enter());
+  $('copy-link').addEventListener('click', () => links.copyLink());
+  $('publish').addEventListener('click', () => publisher().then((p) => p.openDialog(), fail));
   $('panel-info').addEventListener('click', (e) => {
     if (e.target.classList.contains('close')) { $('panel-info').hidden = true; app.view?.setSelected(-1); }
   });
@@ -529,14 +538,17 @@ async function boot() {
   if (saved?.input) {
     await viewP;
     await restore(saved);
+    await links.start(null);
   } else {
     if (first) {
       $('example').value = first.input.name;
-      await load(first.input, { wait: false, reply: first.reply }).then(() => { mark('loaded'); return solve(); }).catch(() => {});
+      await load(first.input, { wait: false, reply: first.reply })
+        .then(() => { mark('loaded'); return links.start(solve); }, () => links.start(null)).catch(() => {});
       await viewP;
     } else {
       await viewP;
       setStatus('idle', 'ready');
+      await links.start(null);
     }
   }
 }
@@ -561,4 +573,13 @@ window.paneling = {
   _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
   _types: TYPE_ORDER,
 };
+// SPEC section 7's state() and publish(), and presentation mode on (true) or off.
+Object.assign(window.paneling, {
+  state: () => links.state(),
+  publish: (o) => publisher().then((p) => p.publish(o)),
+  present: (on = true) => (on ? present.enter() : present.exit()),
+  // For tests: the cameras of the view and of the A/B split's B side.
+  _presentCameraA: () => app.view?.camera() ?? null,
+  _presentCameraB: () => present.ab.viewB?.camera() ?? null,
+});
 window.paneling.ready = boot();
