@@ -1,15 +1,7 @@
-// Seams as lines (sharp seams highlighted by their vertex colour), moved a little towards the
-// camera (u.p1.w model units) so the panels they lie on do not hide them.
-
-struct Uniforms {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    p0: vec4<f32>,
-    p1: vec4<f32>,       // .z = 1 if the target is sRGB, .w = lift towards the camera (model units)
-};
-
-@group(0) @binding(0) var<uniform> u: Uniforms;
+// Seams and axes as 1-pixel lines (after common.wgsl), in their vertex colour (display sRGB):
+// dark for seams, their own colour for sharp seams. Each vertex moves a fraction u.eye.w of
+// its distance towards the eye: the same pixel, nearer in depth, so the panels the lines lie on
+// never hide them (no z-fighting) at any zoom.
 
 struct VIn {
     @location(0) pos: vec3<f32>,
@@ -24,7 +16,7 @@ struct VOut {
 @vertex
 fn vs_main(v: VIn) -> VOut {
     var o: VOut;
-    let lifted = v.pos + normalize(u.eye.xyz - v.pos) * u.p1.w;
+    let lifted = v.pos + (u.eye.xyz - v.pos) * u.eye.w;
     o.clip = u.view_proj * vec4<f32>(lifted, 1.0);
     o.col = v.col;
     return o;
@@ -32,7 +24,5 @@ fn vs_main(v: VIn) -> VOut {
 
 @fragment
 fn fs_main(v: VOut) -> @location(0) vec4<f32> {
-    var c = v.col.rgb;
-    if (u.p1.z > 0.5) { c = pow(c, vec3<f32>(2.2)); }
-    return vec4<f32>(c, v.col.a);
+    return vec4<f32>(to_target(srgb_to_linear(v.col.rgb)), v.col.a);
 }

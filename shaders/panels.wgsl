@@ -1,16 +1,8 @@
-// Panels and the reference-surface ghost.
-// Colour modes (u.p0.x): 0 = per-vertex colour (mold type / mold reuse), 1 = heat map of the
-// per-vertex scalar between u.p0.y and u.p0.z, 2 = reflection lines (zebra stripes).
-
-struct Uniforms {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,      // camera position (model coordinates, relative to the centre)
-    light: vec4<f32>,    // direction towards the key light
-    p0: vec4<f32>,       // mode, scalar min, scalar max, selected panel (-1 = none)
-    p1: vec4<f32>,       // zebra stripes, ghost alpha, 1 if the target is sRGB, line lift
-};
-
-@group(0) @binding(0) var<uniform> u: Uniforms;
+// Panels and the reference-surface ghost (after common.wgsl).
+// Colour modes (u.p0.x): 0 = per-vertex colour (mold type / mold reuse) as the albedo, in the
+// material u.misc.w (matte, glass, metal); 1 = heat map of the per-vertex scalar between u.p0.y
+// and u.p0.z (matte); 2 = reflection lines: thin dark lines where the reflected view ray's angle
+// around the stripe axis crosses a multiple of 1 / u.zebra.x.
 
 struct VIn {
     @location(0) pos: vec3<f32>,
@@ -55,45 +47,63 @@ fn heat(t: f32) -> vec3<f32> {
     return mix(c3, c4, min(x - 3.0, 1.0));
 }
 
-fn to_target(c: vec3<f32>) -> vec3<f32> {
-    // Colours are authored as display (sRGB) values; an sRGB target encodes them itself.
-    if (u.p1.z > 0.5) { return pow(c, vec3<f32>(2.2)); }
-    return c;
+/// The shading normal towards the viewer and whether it is the back face.
+struct Side {
+    n: vec3<f32>,
+    back: bool,
+};
+
+fn side(n_in: vec3<f32>, v: vec3<f32>) -> Side {
+    var s: Side;
+    s.n = normalize(n_in);
+    s.back = dot(s.n, v) < 0.0;
+    if (s.back) { s.n = -s.n; }
+    return s;
 }
 
-fn shade(base: vec3<f32>, n_in: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
-    let v = normalize(u.eye.xyz - world);
-    var n = normalize(n_in);
-    if (dot(n, v) < 0.0) { n = -n; }            // two-sided
-    let l = normalize(u.light.xyz);
-    let diff = max(dot(n, l), 0.0);
-    let fill = 0.5 + 0.5 * n.z;                  // sky/ground hemisphere
-    let h = normalize(l + v);
-    let spec = pow(max(dot(n, h), 0.0), 40.0) * 0.25;
-    return base * (0.25 + 0.55 * diff + 0.25 * fill) + vec3<f32>(spec);
+/// `a` (linear albedo) in the material `m`: 0 matte, 1 glass (fresnel reflection of the
+/// environment over the tinted, lit panel colour), 2 metal (the environment tinted by the albedo).
+fn material(a: vec3<f32>, n: vec3<f32>, v: vec3<f32>, m: f32) -> vec3<f32> {
+    let matte = lit(a, n, v);
+    if (m < 0.5) { return matte; }
+    let r = reflect(-v, n);
+    let e = env(r);
+    let cos_t = max(dot(n, v), 0.0);
+    let h = normalize(u.key.xyz + v);
+    if (m < 1.5) {
+        let f = min(fresnel(vec3<f32>(0.22), cos_t), vec3<f32>(0.8));
+        let body = matte * vec3<f32>(0.82, 0.9, 0.93);
+        let glint = u.key.w * 0.8 * pow(max(dot(n, h), 0.0), 300.0);
+        return body * (vec3<f32>(1.0) - f) + e * f + vec3<f32>(glint);
+    }
+    let f = fresnel(a, cos_t);
+    let glint = u.key.w * 0.6 * pow(max(dot(n, h), 0.0), 60.0);
+    return e * f * 1.1 + 0.25 * matte + a * glint;
 }
 
 @fragment
 fn fs_main(v: VOut) -> @location(0) vec4<f32> {
-    var base = v.col.rgb;
+    let view = normalize(u.eye.xyz - v.world);
+    let s = side(v.nrm, view);
     let mode = u.p0.x;
-    if (mode > 0.5 && mode < 1.5) {
-        let span = max(u.p0.z - u.p0.y, 1e-9);
-        base = heat((v.scalar - u.p0.y) / span);
-    }
-    var c = shade(base, v.nrm, v.world);
+    var c: vec3<f32>;
     if (mode > 1.5) {
-        let view = normalize(v.world - u.eye.xyz);
-        var n = normalize(v.nrm);
-        if (dot(n, view) > 0.0) { n = -n; }
-        let r = reflect(view, n);
-        let s = sin(u.p1.x * asin(clamp(r.z, -1.0, 1.0)));
-        let w = fwidth(s) + 1e-4;
-        let stripe = smoothstep(-w, w, s);
-        c = mix(vec3<f32>(0.08), vec3<f32>(0.95), stripe);
+        let r = reflect(-view, s.n);
+        let phase = (atan2(dot(r, u.zebra_b.xyz), dot(r, u.zebra_c.xyz)) - u.zebra.y) * u.zebra.x;
+        let d = abs(fract(phase + 0.5) - 0.5);
+        let w = min(fwidth(phase), 0.5);
+        let line = 1.0 - smoothstep(w * 0.5 * u.zebra.z, w * (0.5 * u.zebra.z + 1.0), d);
+        let paper = lit(vec3<f32>(0.8), s.n, view) * 0.35 + vec3<f32>(0.55);
+        c = mix(paper, vec3<f32>(0.01), line);
+    } else if (mode > 0.5) {
+        let span = max(u.p0.z - u.p0.y, 1e-9);
+        c = lit(srgb_to_linear(heat((v.scalar - u.p0.y) / span)), s.n, view);
+    } else {
+        c = material(srgb_to_linear(v.col.rgb), s.n, view, u.misc.w);
     }
+    if (s.back) { c = c * u.sky.w; }
     if (u.p0.w >= 0.0 && abs(v.panel - u.p0.w) < 0.5) {
-        c = mix(c, vec3<f32>(1.0, 0.95, 0.2), 0.45);
+        c = mix(c, vec3<f32>(1.0, 0.89, 0.03), 0.45);
     }
     return vec4<f32>(to_target(c), 1.0);
 }
@@ -117,6 +127,9 @@ fn vs_ghost(g: GIn) -> VOut {
 
 @fragment
 fn fs_ghost(v: VOut) -> @location(0) vec4<f32> {
-    let c = shade(v.col.rgb, v.nrm, v.world);
-    return vec4<f32>(to_target(c), u.p1.y);
+    let view = normalize(u.eye.xyz - v.world);
+    let s = side(v.nrm, view);
+    var c = lit(srgb_to_linear(v.col.rgb), s.n, view);
+    if (s.back) { c = c * u.sky.w; }
+    return vec4<f32>(to_target(c), u.misc.x);
 }

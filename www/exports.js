@@ -29,11 +29,21 @@ export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
     }
   }
 
-  return async function exportFile(format) {
+  /// `options` of 'png': {scale: 1 | 2 | 4, transparent: bool}; the page's PNG controls by default.
+  return async function exportFile(format, options = {}) {
     const base = (app.inputSummary?.name ?? 'paneling').replace(/\.[^.]*$/, '').replace(/[^\w.-]+/g, '_');
     if (format === 'png') {
       if (!app.view) throw fail(new Error('screenshot: no renderer'));
-      return download(`${base}.png`, await app.view.screenshot(), 'image/png');
+      const scale = Number(options.scale ?? document.getElementById('png-scale')?.value ?? 1);
+      const transparent = !!(options.transparent ?? document.getElementById('png-transparent')?.checked);
+      if (![1, 2, 4].includes(scale)) throw fail(new Error(`PNG export: scale ${options.scale} is not 1, 2 or 4`));
+      let blob;
+      try {
+        blob = await app.view.screenshot({ scale, transparent });
+      } catch (e) {
+        throw fail(new Error(`PNG export at ${scale}×: ${e.message ?? e}`));
+      }
+      return download(`${base}${scale > 1 ? `@${scale}x` : ''}.png`, blob, 'image/png');
     }
     if (format === 'report-json') {
       if (!app.shown) throw fail(new Error(`export ${format}: no result yet, solve first`));

@@ -397,6 +397,9 @@ function applyViewToggles() {
   app.view.setGhost($('show-ghost').checked);
   app.view.setSeams($('show-seams').checked);
   app.view.setAxes($('show-axes').checked);
+  app.view.setMaterial($('material').value);
+  app.view.setGround($('show-ground').checked);
+  try { app.view.setStripes($('stripes').value); } catch (e) { showError(e.message); }
   ui.renderLegend($('legend'), app.view);
 }
 
@@ -426,7 +429,7 @@ function wire() {
   $('sweep').addEventListener('click', () => sweep().catch(() => {}));
   $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
-  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
+  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes', 'material', 'stripes', 'show-ground']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
   $('panel-info').addEventListener('click', (e) => {
     if (e.target.classList.contains('close')) { $('panel-info').hidden = true; app.view?.setSelected(-1); }
@@ -524,6 +527,8 @@ window.paneling = {
   cancel,
   report: fullReport,
   renderer: () => ({ backend: app.view?.backend ?? null, frames: app.view?.frames ?? 0 }),
+  // The View (www/view.js), for tests and the benchmark: lighting(), setMsaa(), image().
+  _view: () => app.view,
   // Beyond SPEC section 7: for presentations and tests.
   sweep,
   export: exportFile,

@@ -1,5 +1,6 @@
 // The 3-D view: loads the page's wasm (the wgpu renderer), runs the render loop on demand,
-// turns mouse input into orbit / pan / zoom, picks panels, and applies the colour modes.
+// turns mouse input into orbit / pan / zoom, picks panels, applies the colour modes, the
+// material, the reflection-line count, the ground, MSAA, and makes PNG images offscreen.
 import initViewer, { create_viewer } from './pkg/paneling_viewer.js';
 import { panelColors } from './colors.js';
 
@@ -9,6 +10,9 @@ export const HEAT = {
   deviation: { field: 'deviation', unit: 'mm', label: 'deviation from the surface', threshold: (t) => t.deviation_mm },
   importance: { field: 'importance', unit: '', label: 'importance (0–1)', threshold: () => null },
 };
+
+/// The colour modes' materials (shaders/panels.wgsl); 'auto' follows the cost preset.
+const MATERIALS = { matte: 0, glass: 1, metal: 2 };
 
 export class View {
   static async create(canvas, forceWebgl2) {
@@ -25,6 +29,7 @@ export class View {
     this.report = null;
     this.geometry = null;
     this.mode = 'type';
+    this.material = 'auto';
     this.onPick = () => {};
     this.onFrame = () => {};
     new ResizeObserver(() => this.requestRender()).observe(canvas);
@@ -82,7 +87,7 @@ export class View {
     this.v.set_panels(g.positions, g.normals, g.indices, g.triPanel, g.seamLines, g.seamSharp);
     this.v.set_axes(g.axisLines ?? new Float32Array());
     this.setSurface(g);
-    if (fit) this.fit();
+    if (fit) this.home();
     this.applyMode();
   }
 
@@ -93,12 +98,20 @@ export class View {
     this.v.set_panels(new Float32Array(), new Float32Array(), new Uint32Array(), new Uint32Array(), new Float32Array(), new Uint8Array());
     this.v.set_axes(new Float32Array());
     this.setSurface(g);
-    this.fit();
+    this.home();
   }
 
+  /// Fits the model to 80% of the canvas, keeping the view direction (the Fit button).
   fit() {
     this.resizeIfNeeded();
     this.v.fit(this.radius ?? 1);
+    this.requestRender();
+  }
+
+  /// The opening view of a new model: three-quarter, a little above eye height, fitted.
+  home() {
+    this.resizeIfNeeded();
+    this.v.home(this.radius ?? 1);
     this.requestRender();
   }
 
@@ -119,7 +132,54 @@ export class View {
     this.applyMode();
   }
 
+  /// 'auto' (glass or metal after the result's cost preset, matte for a custom table),
+  /// 'matte', 'glass' or 'metal'.
+  setMaterial(m) {
+    this.material = m;
+    this.applyMaterial();
+    this.requestRender();
+  }
+
+  /// The material drawn now (resolving 'auto').
+  get materialShown() {
+    if (this.material !== 'auto') return this.material;
+    const preset = this.report?.cost_table?.name;
+    return preset in MATERIALS ? preset : 'matte';
+  }
+
+  applyMaterial() {
+    this.v.set_material(MATERIALS[this.materialShown] ?? 0);
+  }
+
+  /// Reflection lines across the model (1 to 200).
+  setStripes(n) {
+    const k = Number(n);
+    if (!(k >= 1 && k <= 200)) throw new Error(`reflection lines: ${n} stripes, expected 1 to 200`);
+    this.v.set_zebra_stripes(k);
+    this.requestRender();
+  }
+
+  /// The ground disc with the model's contact shadow.
+  setGround(on) { this.v.set_ground(!!on); this.requestRender(); }
+
+  /// 4 asks for 4× MSAA (the default; one sample where the adapter refuses it), 1 turns it off.
+  setMsaa(samples) { this.v.set_samples(samples); this.requestRender(); }
+  get samples() { return this.v.samples(); }
+
+  /// The lights of the current view and the eye, for tests: world directions towards the
+  /// lights, linear colours (the formula is lit() in shaders/common.wgsl).
+  lighting() {
+    const l = Array.from(this.v.lighting());
+    return {
+      key: l.slice(0, 3), keyIntensity: l[3], fill: l.slice(4, 7), fillIntensity: l[7],
+      sky: l.slice(8, 11), backFactor: l[11], ground: l.slice(12, 15), specular: l[15], shininess: l[16],
+      eye: Array.from(this.v.eye()), target: this.camera().slice(0, 3), samples: this.samples,
+      msaaRefused: this.v.msaa_refused() ?? null,
+    };
+  }
+
   applyMode() {
+    this.applyMaterial();
     if (!this.report) { this.requestRender(); return; }
     const m = this.mode;
     if (m === 'zebra') this.v.set_mode(2);
@@ -185,13 +245,29 @@ export class View {
     c.addEventListener('dblclick', () => this.fit());
   }
 
-  /// A PNG of the current view (rendered and copied in one task, as WebGL requires).
-  screenshot() {
-    this.renderNow();
-    const copy = document.createElement('canvas');
-    copy.width = this.canvas.width;
-    copy.height = this.canvas.height;
-    copy.getContext('2d').drawImage(this.canvas, 0, 0);
-    return new Promise((resolve) => copy.toBlob(resolve, 'image/png'));
+  /// The current view drawn offscreen at `scale` × the canvas size: {width, height, rgba}.
+  async image({ scale = 1, transparent = false } = {}) {
+    this.resizeIfNeeded();
+    this.v.begin_image(scale, transparent);
+    const t0 = performance.now();
+    for (;;) {
+      const img = this.v.poll_image();
+      if (img) return img;
+      if (performance.now() - t0 > 60000) throw new Error('the image took over a minute to read back');
+      await new Promise((r) => setTimeout(r, 2));
+    }
+  }
+
+  /// A PNG of the current view at `scale` × the canvas size (1, 2 or 4), optionally on a
+  /// transparent background.
+  async screenshot({ scale = 1, transparent = false } = {}) {
+    const { width, height, rgba } = await this.image({ scale, transparent });
+    const c = document.createElement('canvas');
+    c.width = width;
+    c.height = height;
+    c.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(rgba.buffer, rgba.byteOffset, rgba.length), width, height), 0, 0);
+    const blob = await new Promise((resolve) => c.toBlob(resolve, 'image/png'));
+    if (!blob) throw new Error(`the browser could not encode a ${width} × ${height} PNG`);
+    return blob;
   }
 }

@@ -1,6 +1,7 @@
-//! Orbit camera around a target (z up): orbit, pan, zoom, fit-to-view, and the picking ray.
+//! Orbit camera around a target (z up): orbit, pan, zoom, fit-to-view (the model's projection
+//! filling a given share of the canvas), the opening three-quarter view, and the picking ray.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 /// An orbit camera; angles in radians, lengths in model units.
 #[derive(Debug, Clone, Copy)]
@@ -22,6 +23,12 @@ impl Default for Camera {
 }
 
 impl Camera {
+    /// The camera's unit right, up and back (target → eye) vectors.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let b = self.back();
+        let right = Vec3::Z.cross(b).normalize_or(Vec3::X);
+        (right, b.cross(right), b)
+    }
     /// Unit vector from the target towards the eye.
     fn back(&self) -> Vec3 {
         Vec3::new(self.pitch.cos() * self.yaw.cos(), self.pitch.cos() * self.yaw.sin(), self.pitch.sin())
@@ -42,6 +49,56 @@ impl Camera {
         let half = v.min((self.aspect * v.tan()).atan()).max(1e-3);
         self.distance = self.radius / half.sin() * 1.05;
     }
+    /// Frames `points` (model coordinates, inside a sphere of `radius` around the origin),
+    /// keeping the view direction: the target moves to the middle of their projection and the
+    /// distance makes it span `fill` (0..1) of the canvas's width or height, whichever binds.
+    pub fn fit_points(&mut self, points: &[Vec3], radius: f32, fill: f32) {
+        if points.is_empty() {
+            return self.fit(Vec3::ZERO, radius);
+        }
+        self.radius = radius.max(1e-4);
+        let (right, up, back) = self.basis();
+        let ty = (self.fov_y * 0.5).tan();
+        let tx = ty * self.aspect.max(1e-3);
+        let (lo, hi) = points.iter().fold((Vec3::MAX, Vec3::MIN), |(l, h), p| (l.min(*p), h.max(*p)));
+        let mut target = (lo + hi) * 0.5;
+        let distance = |target: Vec3| {
+            points.iter().fold(self.radius * 0.05, |d: f32, p| {
+                let q = *p - target;
+                let z = q.dot(back);
+                d.max(q.dot(right).abs() / (fill * tx) + z).max(q.dot(up).abs() / (fill * ty) + z)
+            })
+        };
+        for _ in 0..3 {
+            let d = distance(target);
+            let (mut a, mut b) = (Vec2::MAX, Vec2::MIN);
+            for p in points {
+                let q = *p - target;
+                let depth = (d - q.dot(back)).max(1e-6);
+                let s = Vec2::new(q.dot(right) / (depth * tx), q.dot(up) / (depth * ty));
+                a = a.min(s);
+                b = b.max(s);
+            }
+            let mid = (a + b) * 0.5;
+            target += (right * mid.x * tx + up * mid.y * ty) * d;
+        }
+        self.target = target;
+        self.distance = distance(target);
+    }
+    /// The opening view of a z-up model whose mean normal is `mean_normal`: three-quarter
+    /// (40° round from the front the normals face), from a little above eye height (12°); a
+    /// model that mostly faces up or down (a roof, a plate) from higher (35°).
+    pub fn three_quarter(&mut self, mean_normal: Vec3) {
+        let h = Vec2::new(mean_normal.x, mean_normal.y);
+        let n = mean_normal.length();
+        if n > 1e-6 && h.length() > 0.35 * n {
+            self.yaw = h.y.atan2(h.x) + 40f32.to_radians();
+            self.pitch = 12f32.to_radians();
+        } else {
+            self.yaw = -50f32.to_radians();
+            self.pitch = 35f32.to_radians();
+        }
+    }
     /// Orbits by pixel deltas (a full drag across the canvas ≈ 1.5 turns).
     pub fn orbit(&mut self, dx: f32, dy: f32) {
         self.yaw -= dx * 0.01;
@@ -49,9 +106,7 @@ impl Camera {
     }
     /// Pans by pixel deltas for a canvas `height` pixels tall.
     pub fn pan(&mut self, dx: f32, dy: f32, height: f32) {
-        let b = self.back();
-        let right = Vec3::Z.cross(b).normalize_or_zero();
-        let up = b.cross(right);
+        let (right, up, _) = self.basis();
         let scale = 2.0 * self.distance * (self.fov_y * 0.5).tan() / height.max(1.0);
         self.target += (-right * dx + up * dy) * scale;
     }

@@ -1,21 +1,29 @@
 //! The wgpu renderer of the page (wasm32 + feature `viewer`): WebGPU when the browser gives an
-//! adapter, WebGL2 otherwise, from one build. Draws the panels (colour modes, heat maps,
-//! reflection lines), the seams as lines (sharp ones highlighted) and the reference surface as
-//! a translucent ghost; orbit camera and CPU ray picking. `web::viewer` is its JS face.
+//! adapter, WebGL2 otherwise, from one build. Draws a background gradient, an optional ground
+//! disc with the model's contact shadow, the panels (lit colour modes in a material, heat maps,
+//! reflection lines), the seams as lines (sharp ones in their colour) and the reference surface
+//! as a translucent ghost, with 4× MSAA where the [`tier::Tier`] allows it; orbit camera, CPU
+//! ray picking, and offscreen images for the PNG export ([`image`]). `web::viewer` is its JS
+//! face.
 
 pub mod camera;
+mod image;
 mod pipelines;
+pub mod scene;
+pub mod tier;
 
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 pub use camera::Camera;
-use pipelines::{Pipelines, DEPTH_FORMAT};
+use pipelines::{Pipelines, DEPTH_FORMAT, UNIFORM_BYTES};
+pub use scene::{Lighting, Material};
+use tier::Tier;
 
 /// Colour mode of the panels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
-    /// The per-vertex colour set by [`Renderer::set_panel_colors`].
+    /// The per-vertex colour set by [`Renderer::set_panel_colors`], as the albedo.
     Colour = 0,
     /// Heat map of the per-vertex scalar set by [`Renderer::set_scalar`].
     Heat = 1,
@@ -33,7 +41,11 @@ pub struct ViewState {
     pub seams: bool,
     /// The cylinder and cone panels' axes (the seed's Fig. 9).
     pub axes: bool,
+    /// Reflection lines across the model.
     pub zebra_stripes: f32,
+    pub material: Material,
+    /// The ground disc and the contact shadow.
+    pub ground: bool,
 }
 
 struct PanelBuffers {
@@ -53,13 +65,16 @@ struct GhostBuffers {
     count: u32,
 }
 
-/// CPU copies for picking and for recolouring per panel.
+/// CPU copies for picking, recolouring per panel, framing and the reflection-line range.
 #[derive(Default)]
 struct CpuMesh {
     positions: Vec<f32>,
+    normals: Vec<f32>,
     indices: Vec<u32>,
     tri_panel: Vec<u32>,
     vertex_panel: Vec<u32>,
+    surface_positions: Vec<f32>,
+    surface_normals: Vec<f32>,
 }
 
 fn bytes<T: Copy>(v: &[T]) -> &[u8] {
@@ -67,16 +82,41 @@ fn bytes<T: Copy>(v: &[T]) -> &[u8] {
     unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
 }
 
+/// The attachments a frame draws into besides the final colour texture: the multisampled
+/// colour (None at one sample) and the depth-stencil, at one size.
+struct Targets {
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+}
+
+impl Targets {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32, w: u32, h: u32) -> Targets {
+        let tex = |label, format, sample_count| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        Targets { msaa: (samples > 1).then(|| tex("msaa colour", format, samples)), depth: tex("depth", DEPTH_FORMAT, samples) }
+    }
+}
+
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
-    max_dim: u32,
-    /// `"webgpu"` or `"webgl2"`.
-    pub backend: &'static str,
+    pub tier: Tier,
     srgb: bool,
-    depth: wgpu::TextureView,
+    targets: Targets,
     uniforms: wgpu::Buffer,
     bind: wgpu::BindGroup,
     pipes: Pipelines,
@@ -89,21 +129,7 @@ pub struct Renderer {
     pub view: ViewState,
     /// Frames presented so far.
     pub frames: u32,
-}
-
-fn depth_view(device: &wgpu::Device, w: u32, h: u32) -> wgpu::TextureView {
-    device
-        .create_texture(&wgpu::TextureDescriptor {
-            label: Some("depth"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        })
-        .create_view(&Default::default())
+    image: Option<image::Pending>,
 }
 
 impl Renderer {
@@ -127,12 +153,13 @@ impl Renderer {
             })
             .await
             .map_err(|e| format!("no graphics adapter: {e}"))?;
-        let backend = match adapter.get_info().backend {
-            wgpu::Backend::BrowserWebGpu => "webgpu",
-            _ => "webgl2",
-        };
         let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
         let max_dim = limits.max_texture_dimension_2d;
+        let caps = surface.get_capabilities(&adapter);
+        let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).or(caps.formats.first().copied())
+            .ok_or("the surface offers no format")?;
+        let tier = Tier::new(&adapter, format, max_dim);
+        let backend = tier.backend;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("paneling"),
@@ -146,48 +173,67 @@ impl Renderer {
         device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
             web_sys::console::error_1(&format!("wgpu: {e}").into());
         }));
-        let caps = surface.get_capabilities(&adapter);
-        let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).or(caps.formats.first().copied())
-            .ok_or("the surface offers no format")?;
         let mut config = surface.get_default_config(&adapter, w.min(max_dim), h.min(max_dim)).ok_or("the surface is not supported")?;
         config.format = format;
         if caps.alpha_modes.contains(&wgpu::CompositeAlphaMode::Opaque) {
             config.alpha_mode = wgpu::CompositeAlphaMode::Opaque;
         }
         surface.configure(&device, &config);
-        let pipes = Pipelines::new(&device, format);
+        let samples = tier.samples(4);
+        let pipes = Pipelines::new(&device, format, samples);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("uniforms"),
-            size: 128,
+            size: UNIFORM_BYTES,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("uniforms"),
-            layout: &pipes.layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
-        });
-        let depth = depth_view(&device, config.width, config.height);
+        let bind = bind_group(&device, &pipes, &uniforms);
+        let targets = Targets::new(&device, format, samples, config.width, config.height);
         let mut camera = Camera::default();
         camera.aspect = config.width as f32 / config.height as f32;
         Ok(Renderer {
-            device, queue, surface, max_dim, backend, srgb: format.is_srgb(), depth, uniforms, bind, pipes,
+            device, queue, surface, tier, srgb: format.is_srgb(), targets, uniforms, bind, pipes,
             panels: None, ghost: None, lines: None, axes: None, cpu: CpuMesh::default(), camera,
-            view: ViewState { mode: Mode::Colour, range: (0.0, 1.0), selected: -1, ghost: false, seams: true, axes: false, zebra_stripes: 24.0 },
-            frames: 0, config,
+            view: ViewState {
+                mode: Mode::Colour, range: (0.0, 1.0), selected: -1, ghost: false, seams: true, axes: false,
+                zebra_stripes: 20.0, material: Material::Matte, ground: false,
+            },
+            frames: 0, config, image: None,
         })
+    }
+
+    /// The backend: `"webgpu"` or `"webgl2"`.
+    pub fn backend(&self) -> &'static str {
+        self.tier.backend
+    }
+
+    /// Samples per pixel the frames are drawn with.
+    pub fn samples(&self) -> u32 {
+        self.pipes.samples
+    }
+
+    /// Draws with 4× MSAA (`samples` ≥ 4, where the tier allows it) or one sample.
+    pub fn set_samples(&mut self, samples: u32) {
+        let s = self.tier.samples(samples);
+        if s == self.pipes.samples {
+            return;
+        }
+        self.pipes = Pipelines::new(&self.device, self.config.format, s);
+        self.bind = bind_group(&self.device, &self.pipes, &self.uniforms);
+        self.targets = Targets::new(&self.device, self.config.format, s, self.config.width, self.config.height);
     }
 
     /// Resizes the drawing buffer (device pixels).
     pub fn resize(&mut self, w: u32, h: u32) {
-        let (w, h) = (w.clamp(1, self.max_dim), h.clamp(1, self.max_dim));
+        let max = self.tier.max_dim;
+        let (w, h) = (w.clamp(1, max), h.clamp(1, max));
         if (w, h) == (self.config.width, self.config.height) {
             return;
         }
         self.config.width = w;
         self.config.height = h;
         self.surface.configure(&self.device, &self.config);
-        self.depth = depth_view(&self.device, w, h);
+        self.targets = Targets::new(&self.device, self.config.format, self.pipes.samples, w, h);
         self.camera.aspect = w as f32 / h as f32;
     }
 
@@ -228,12 +274,17 @@ impl Renderer {
         let mut lv: Vec<f32> = Vec::with_capacity(seam_lines.len() / 3 * 7);
         for (k, p) in seam_lines.chunks_exact(3).enumerate() {
             let sharp = seam_sharp.get(k / 2).copied().unwrap_or(0) != 0;
-            let c: [f32; 4] = if sharp { [0.95, 0.25, 0.1, 1.0] } else { [0.08, 0.08, 0.1, 0.85] };
+            // Display (sRGB) values: dark seams, sharp seams in their orange-red.
+            let c: [f32; 4] = if sharp { [0.95, 0.25, 0.1, 1.0] } else { [0.1, 0.1, 0.12, 0.8] };
             lv.extend_from_slice(p);
             lv.extend_from_slice(&c);
         }
         self.lines = (!lv.is_empty()).then(|| (self.buf("lines", bytes(&lv), wgpu::BufferUsages::VERTEX), (lv.len() / 7) as u32));
-        self.cpu = CpuMesh { positions: positions.to_vec(), indices: indices.to_vec(), tri_panel: tri_panel.to_vec(), vertex_panel };
+        let (surface_positions, surface_normals) = (std::mem::take(&mut self.cpu.surface_positions), std::mem::take(&mut self.cpu.surface_normals));
+        self.cpu = CpuMesh {
+            positions: positions.to_vec(), normals: normals.to_vec(), indices: indices.to_vec(), tri_panel: tri_panel.to_vec(),
+            vertex_panel, surface_positions, surface_normals,
+        };
         self.view.selected = -1;
     }
 
@@ -254,6 +305,8 @@ impl Renderer {
             idx: self.buf("ghost idx", bytes(indices), wgpu::BufferUsages::INDEX),
             count: indices.len() as u32,
         });
+        self.cpu.surface_positions = positions.to_vec();
+        self.cpu.surface_normals = normals.to_vec();
     }
 
     /// Sets each vertex's colour from its panel's RGBA (`rgba.len() = 4 × panels`).
@@ -283,23 +336,142 @@ impl Renderer {
         camera::pick(&self.cpu.positions, &self.cpu.indices, o, d).and_then(|(t, _)| self.cpu.tri_panel.get(t).copied())
     }
 
-    /// Fits the camera to the model (a sphere of `radius` around the centre).
-    pub fn fit(&mut self, radius: f32) {
-        self.camera.fit(Vec3::ZERO, radius);
+    /// The drawn model's vertices and normals: the panels, or the reference surface alone.
+    fn model(&self) -> (&[f32], &[f32]) {
+        if self.panels.is_some() { (&self.cpu.positions, &self.cpu.normals) } else { (&self.cpu.surface_positions, &self.cpu.surface_normals) }
     }
 
-    fn write_uniforms(&self) {
-        let mut u = [0f32; 32];
-        u[..16].copy_from_slice(&self.camera.view_proj().to_cols_array());
-        u[16..19].copy_from_slice(&self.camera.eye().to_array());
-        let light = (self.camera.eye() - self.camera.target).normalize_or_zero() + Vec3::new(0.3, -0.2, 0.8);
-        u[20..23].copy_from_slice(&light.normalize_or_zero().to_array());
+    /// Up to ~4000 of the model's vertices, for framing.
+    fn sample_points(&self) -> Vec<Vec3> {
+        let p = self.model().0;
+        let n = p.len() / 3;
+        (0..n).step_by((n / 4000).max(1)).map(|i| Vec3::from_slice(&p[3 * i..3 * i + 3])).collect()
+    }
+
+    /// The model's bounding box (the origin when there is none).
+    fn bounds(&self) -> (Vec3, Vec3) {
+        let (lo, hi) = self.model().0.chunks_exact(3).fold((Vec3::MAX, Vec3::MIN), |(l, h), p| {
+            let v = Vec3::from_slice(p);
+            (l.min(v), h.max(v))
+        });
+        if lo.x > hi.x { (Vec3::ZERO, Vec3::ZERO) } else { (lo, hi) }
+    }
+
+    /// Fits the camera to the model (inside a sphere of `radius` around the centre), keeping
+    /// the view direction: its projection spans 80% of the canvas.
+    pub fn fit(&mut self, radius: f32) {
+        let pts = self.sample_points();
+        self.camera.fit_points(&pts, radius, 0.8);
+    }
+
+    /// The opening view of a new model: three-quarter from a little above eye height, fitted.
+    pub fn home(&mut self, radius: f32) {
+        let n = self.model().1;
+        let mean = n.chunks_exact(3).fold(Vec3::ZERO, |s, v| s + Vec3::from_slice(v)) / (n.len() / 3).max(1) as f32;
+        self.camera.three_quarter(mean);
+        self.fit(radius);
+    }
+
+    /// The lights of the current frame.
+    pub fn lighting(&self) -> Lighting {
+        Lighting::for_camera(&self.camera)
+    }
+
+    /// The uniform block for the camera `cam` (the frame's, or an image's of another aspect).
+    fn write_uniforms(&self, cam: &Camera, transparent: bool) {
         let v = &self.view;
-        u[24..28].copy_from_slice(&[v.mode as u32 as f32, v.range.0, v.range.1, v.selected as f32]);
-        let ghost_alpha = if self.panels.is_some() { 0.22 } else { 0.95 };
-        let lift = 0.004 * self.camera.radius.min(self.camera.distance);
-        u[28..32].copy_from_slice(&[v.zebra_stripes, ghost_alpha, self.srgb as u32 as f32, lift]);
-        self.queue.write_buffer(&self.uniforms, 0, bytes(&u));
+        let mut zebra = (1.0, 0.0);
+        if v.mode == Mode::Zebra {
+            let (b, c) = scene::zebra_frame(cam);
+            let (p, n) = self.model();
+            if let Some((lo, hi)) = scene::zebra_range(p, n, cam.eye(), b, c) {
+                let per_rad = v.zebra_stripes.max(1.0) / (hi - lo).max(1e-3);
+                zebra = (per_rad, lo + 0.5 / per_rad);
+            }
+        }
+        let frame = scene::Frame {
+            mode: v.mode as u32 as f32,
+            range: v.range,
+            selected: v.selected as f32,
+            ghost_alpha: if self.panels.is_some() { 0.22 } else { 0.95 },
+            srgb_target: self.srgb,
+            material: v.material,
+            zebra,
+            ground: v.ground.then(|| {
+                let (lo, hi) = self.bounds();
+                scene::Ground::under(lo, hi)
+            }),
+            transparent,
+        };
+        self.queue.write_buffer(&self.uniforms, 0, bytes(&scene::uniforms(cam, &frame)));
+    }
+
+    /// Records the scene into `view` (through the multisampled `targets` when they have one).
+    fn encode(&self, enc: &mut wgpu::CommandEncoder, view: &wgpu::TextureView, targets: &Targets, transparent: bool) {
+        let (attach, resolve) = match &targets.msaa {
+            Some(m) => (m, Some(view)),
+            None => (view, None),
+        };
+        let store = if resolve.is_some() { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store };
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("main"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: attach,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                stencil_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0), store: wgpu::StoreOp::Discard }),
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.bind, &[]);
+        if !transparent {
+            pass.set_pipeline(&self.pipes.background);
+            pass.draw(0..3, 0..1);
+        }
+        if self.view.ground {
+            pass.set_pipeline(&self.pipes.ground);
+            pass.draw(0..6, 0..1);
+            pass.set_pipeline(&self.pipes.shadow);
+            pass.set_stencil_reference(0);
+            if let Some(p) = &self.panels {
+                pass.set_vertex_buffer(0, p.pos.slice(..));
+                pass.set_index_buffer(p.idx.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..p.count, 0, 0..1);
+            } else if let Some(g) = &self.ghost {
+                pass.set_vertex_buffer(0, g.pos.slice(..));
+                pass.set_index_buffer(g.idx.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..g.count, 0, 0..1);
+            }
+        }
+        if let Some(p) = &self.panels {
+            pass.set_pipeline(&self.pipes.panels);
+            for (slot, b) in [&p.pos, &p.nrm, &p.col, &p.scalar, &p.panel].into_iter().enumerate() {
+                pass.set_vertex_buffer(slot as u32, b.slice(..));
+            }
+            pass.set_index_buffer(p.idx.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..p.count, 0, 0..1);
+        }
+        for (on, lines) in [(self.view.seams, &self.lines), (self.view.axes, &self.axes)] {
+            if let (true, Some((b, n))) = (on, lines) {
+                pass.set_pipeline(&self.pipes.lines);
+                pass.set_vertex_buffer(0, b.slice(..));
+                pass.draw(0..*n, 0..1);
+            }
+        }
+        if let (true, Some(g)) = (self.view.ghost || self.panels.is_none(), &self.ghost) {
+            pass.set_pipeline(&self.pipes.ghost);
+            pass.set_vertex_buffer(0, g.pos.slice(..));
+            pass.set_vertex_buffer(1, g.nrm.slice(..));
+            pass.set_index_buffer(g.idx.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..g.count, 0, 0..1);
+        }
     }
 
     /// Draws one frame and presents it. Returns false when no frame could be drawn.
@@ -312,58 +484,21 @@ impl Renderer {
             }
             _ => return false,
         };
-        self.write_uniforms();
+        self.write_uniforms(&self.camera, false);
         let view = frame.texture.create_view(&Default::default());
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        {
-            let bg = if self.srgb { 0.86f64.powf(2.2) } else { 0.86 };
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("main"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: bg, g: bg, b: bg * 1.02, a: 1.0 }), store: wgpu::StoreOp::Store },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bind, &[]);
-            if let Some(p) = &self.panels {
-                pass.set_pipeline(&self.pipes.panels);
-                for (slot, b) in [&p.pos, &p.nrm, &p.col, &p.scalar, &p.panel].into_iter().enumerate() {
-                    pass.set_vertex_buffer(slot as u32, b.slice(..));
-                }
-                pass.set_index_buffer(p.idx.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..p.count, 0, 0..1);
-            }
-            if let (true, Some((b, n))) = (self.view.seams, &self.lines) {
-                pass.set_pipeline(&self.pipes.lines);
-                pass.set_vertex_buffer(0, b.slice(..));
-                pass.draw(0..*n, 0..1);
-            }
-            if let (true, Some((b, n))) = (self.view.axes, &self.axes) {
-                pass.set_pipeline(&self.pipes.lines);
-                pass.set_vertex_buffer(0, b.slice(..));
-                pass.draw(0..*n, 0..1);
-            }
-            if let (true, Some(g)) = (self.view.ghost || self.panels.is_none(), &self.ghost) {
-                pass.set_pipeline(&self.pipes.ghost);
-                pass.set_vertex_buffer(0, g.pos.slice(..));
-                pass.set_vertex_buffer(1, g.nrm.slice(..));
-                pass.set_index_buffer(g.idx.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..g.count, 0, 0..1);
-            }
-        }
+        self.encode(&mut enc, &view, &self.targets, false);
         self.queue.submit([enc.finish()]);
         self.queue.present(frame);
         self.frames += 1;
         true
     }
+}
+
+fn bind_group(device: &wgpu::Device, pipes: &Pipelines, uniforms: &wgpu::Buffer) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("uniforms"),
+        layout: &pipes.layout,
+        entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
+    })
 }

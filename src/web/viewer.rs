@@ -3,7 +3,7 @@
 
 use wasm_bindgen::prelude::*;
 
-use crate::render::{Mode, Renderer};
+use crate::render::{Material, Mode, Renderer};
 
 /// The renderer as JS sees it.
 #[wasm_bindgen]
@@ -23,7 +23,63 @@ pub async fn create_viewer(canvas: web_sys::HtmlCanvasElement, force_webgl2: boo
 impl Viewer {
     /// `"webgpu"` or `"webgl2"`.
     pub fn backend(&self) -> String {
-        self.r.backend.to_string()
+        self.r.backend().to_string()
+    }
+    /// Samples per pixel of the frames: 4 (MSAA) or 1.
+    pub fn samples(&self) -> u32 {
+        self.r.samples()
+    }
+    /// 4 asks for 4× MSAA (granted where the adapter allows it), 1 turns it off.
+    pub fn set_samples(&mut self, samples: u32) {
+        self.r.set_samples(samples);
+    }
+    /// Why the adapter refuses 4× MSAA, or undefined.
+    pub fn msaa_refused(&self) -> Option<String> {
+        self.r.tier.msaa_refused.clone()
+    }
+    /// The lights of the current view (a debug hook for tests): `[key xyz, key intensity, fill
+    /// xyz, fill intensity, sky rgb, back-face factor, ground rgb, specular, shininess]`, linear
+    /// colours, world directions towards the lights; the formula is `lit()` in
+    /// shaders/common.wgsl.
+    pub fn lighting(&self) -> Vec<f32> {
+        self.r.lighting().to_vec()
+    }
+    /// The eye position (relative to the model centre).
+    pub fn eye(&self) -> Vec<f32> {
+        self.r.camera.eye().to_array().to_vec()
+    }
+    /// 0 matte, 1 glass, 2 metal (the colour modes' material).
+    pub fn set_material(&mut self, material: u32) {
+        self.r.view.material = match material {
+            1 => Material::Glass,
+            2 => Material::Metal,
+            _ => Material::Matte,
+        };
+    }
+    /// The ground disc and the model's contact shadow.
+    pub fn set_ground(&mut self, on: bool) {
+        self.r.view.ground = on;
+    }
+    /// Starts an image of the view at `scale` × the canvas size (PNG export); poll it with
+    /// [`Viewer::poll_image`].
+    pub fn begin_image(&mut self, scale: u32, transparent: bool) -> Result<(), JsError> {
+        self.r.begin_image(scale, transparent).map_err(|e| JsError::new(&e))
+    }
+    /// Null while the image is being read back; then `{width, height, rgba}` (a Uint8Array of
+    /// RGBA rows, top first), once.
+    pub fn poll_image(&mut self) -> Result<JsValue, JsError> {
+        match self.r.poll_image() {
+            None => Ok(JsValue::NULL),
+            Some(Err(e)) => Err(JsError::new(&e)),
+            Some(Ok(img)) => {
+                let o = js_sys::Object::new();
+                let set = |k: &str, v: &JsValue| js_sys::Reflect::set(&o, &JsValue::from_str(k), v).map(|_| ());
+                set("width", &JsValue::from(img.width)).and(set("height", &JsValue::from(img.height)))
+                    .and(set("rgba", &js_sys::Uint8Array::from(&img.rgba[..])))
+                    .map_err(|_| JsError::new("cannot build the image object"))?;
+                Ok(o.into())
+            }
+        }
     }
     /// Frames presented so far.
     pub fn frames(&self) -> u32 {
@@ -88,9 +144,14 @@ impl Viewer {
     pub fn zoom(&mut self, factor: f32) {
         self.r.camera.zoom(factor);
     }
-    /// Frames a model of bounding radius `radius` around the centre.
+    /// Frames a model of bounding radius `radius` around the centre (80% of the canvas),
+    /// keeping the view direction.
     pub fn fit(&mut self, radius: f32) {
         self.r.fit(radius);
+    }
+    /// The opening view of a new model: three-quarter from a little above eye height, fitted.
+    pub fn home(&mut self, radius: f32) {
+        self.r.home(radius);
     }
     /// The panel under drawing-buffer pixel (x, y), or -1.
     pub fn pick(&self, x: f32, y: f32) -> i32 {
