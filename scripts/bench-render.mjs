@@ -6,6 +6,7 @@
 // milliseconds between frames (median and 90th percentile) and frames per second. Not asserted
 // anywhere; docs/performance.md ("Rendering") quotes it.
 import fs from 'node:fs';
+import os from 'node:os';
 import { serve, launch, openPage, waitState } from '../tests/browser/helpers.mjs';
 
 const args = process.argv.slice(2);
@@ -14,7 +15,7 @@ const opt = (name, dflt) => {
   return i >= 0 ? args[i + 1] : dflt;
 };
 const backends = opt('backends', 'webgpu,webgl2').split(',');
-const seconds = Number(opt('seconds', '3'));
+const seconds = Number(opt('seconds', '4'));
 const example = opt('example', 'facade');
 const jsonOut = opt('json', null);
 
@@ -34,6 +35,11 @@ try {
             view.setMode(mode);
             view.setMaterial('auto');
             const [w, h] = [view.canvas.width, view.canvas.height];
+            // Warm up: the first frames after a sample-count change build the pipelines.
+            for (let i = 0; i < 3; i++) {
+              view.renderNow();
+              await new Promise((r) => requestAnimationFrame(() => r()));
+            }
             const times = [];
             await new Promise((done) => {
               const t0 = performance.now();
@@ -51,9 +57,9 @@ try {
             const q = (p) => times[Math.min(times.length - 1, Math.floor(p * times.length))];
             return { granted: view.samples, frames: times.length, median: q(0.5), p90: q(0.9), fps: 1000 / (times.reduce((s, x) => s + x, 0) / times.length), size: `${w}×${h}`, material: view.materialShown };
           }, { samples, mode, seconds });
-          const row = { backend, samples: r.granted, mode, ...r };
+          const row = { backend, samples: r.granted, mode, load: os.loadavg()[0], ...r };
           rows.push(row);
-          console.log(`${backend.padEnd(6)} ${example} ${r.size} ${mode.padEnd(5)} (${r.material}) MSAA ${r.granted}×: frame ${r.median.toFixed(1)} ms median, ${r.p90.toFixed(1)} ms p90, ${r.fps.toFixed(1)} fps over ${r.frames} frames`);
+          console.log(`${backend.padEnd(6)} ${example} ${r.size} ${mode.padEnd(5)} (${r.material}) MSAA ${r.granted}×: frame ${r.median.toFixed(1)} ms median, ${r.p90.toFixed(1)} ms p90, ${r.fps.toFixed(1)} fps over ${r.frames} frames (load average ${os.loadavg()[0].toFixed(1)} on ${os.cpus().length} cores)`);
         }
       }
       await context.close();
