@@ -351,6 +351,7 @@ function autosave({ now = false } = {}) {
       inputSummary: app.inputSummary,
       options: uiOptions(),
       mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked, axes: $('show-axes').checked,
+      material: $('material').value, stripes: $('stripes').value, ground: $('show-ground').checked,
       camera: v ? v.camera() : null,
       result: app.shown ? {
         // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
@@ -376,6 +377,9 @@ async function restore(saved) {
   $('show-ghost').checked = !!saved.ghost;
   $('show-seams').checked = saved.seams !== false;
   $('show-axes').checked = !!saved.axes;
+  $('material').value = saved.material ?? 'auto';
+  $('stripes').value = saved.stripes ?? 20;
+  $('show-ground').checked = !!saved.ground;
   applyViewToggles();
   app.compared = saved.compared ?? null;
   renderCompare($('compare-table'), app.compared?.rows);

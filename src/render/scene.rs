@@ -167,11 +167,11 @@ pub fn uniforms(camera: &Camera, f: &Frame) -> [f32; 88] {
     put(9, v4(c, 0.0));
     let g = f.ground.unwrap_or(Ground { z: 0.0, centre: [0.0, 0.0], radius: 1.0 });
     put(10, [g.z, g.centre[0], g.centre[1], f.ground.is_some() as u32 as f32]);
-    // Fade from 40% of the radius; contact height a tenth of the radius; shadow strength.
-    put(11, [g.radius, 0.4 * g.radius, 0.1 * g.radius, 0.55]);
+    // Fade from 40% of the radius; the shadow fades over a quarter of the radius above the ground.
+    put(11, [g.radius, 0.4 * g.radius, g.radius / 4.0, 0.5]);
     // Cast down, a little to the right and towards the eye, so the shadow shows beside the foot.
     let (right, _, back) = camera.basis();
-    let side = Vec3::new(right.x * 0.35 + back.x * 0.25, right.y * 0.35 + back.y * 0.25, 0.0);
+    let side = Vec3::new(right.x * 0.3 + back.x * 0.8, right.y * 0.3 + back.y * 0.8, 0.0);
     let shadow = (side - Vec3::Z).normalize();
     put(12, v4(shadow, 0.0));
     put(13, v4(lin([0.80, 0.85, 0.91]), if f.transparent { 0.0 } else { 1.0 }));

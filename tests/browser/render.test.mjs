@@ -245,7 +245,7 @@ for (const backend of BACKENDS) {
         await shoot(`mode-${m}`);
       }
       await setControl(page, 'color-mode', 'type');
-      for (const m of ['matte', 'glass', 'metal']) {
+      for (const m of ['matte', 'metal', 'glass']) {
         await setControl(page, 'material', m);
         await shoot(`material-${m}`);
       }
