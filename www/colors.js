@@ -1,4 +1,5 @@
-// Colours shared by the legend, the colour bar and the renderer (display sRGB values, 0..1).
+// Colours shared by the legend, the colour bar and the renderer (display sRGB values, 0..1;
+// the renderer decodes them to linear and lights them as the panels' albedo).
 // HEAT_STOPS matches heat() in shaders/panels.wgsl.
 
 export const TYPE_COLORS = {
