@@ -3,7 +3,8 @@
 // the lights the viewer reports), two-sided panels (the back face darker by its factor), MSAA
 // edge pixels with intermediate coverage (counted in the alpha of a transparent image), the
 // 4× PNG export (16× the pixels, the same picture downsampled), reflection lines counted along
-// a scanline of a cylinder against the stripe control, the fit filling 80% of the canvas; and
+// a scanline of a cylinder against the stripe control, a 0.5° kink breaking them, the fit
+// filling 80% of the canvas; and
 // screenshots of every colour mode and material of the facade in test-artifacts/.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -169,6 +170,76 @@ for (const backend of BACKENDS) {
       for (const [k, n] of [[0, 12], [1, 24]]) {
         assert.ok(Math.abs(counts[k].lines - n) <= Math.max(2, 0.15 * n), `${n} stripes asked, ${counts[k].lines} counted`);
       }
+      await context.close();
+    });
+
+    test('reflection lines break at a 0.5° kink', async () => {
+      // A 3 × 2 m sheet folded by 0.5° along x = 1.5, as two plane panels meeting there.
+      const t = Math.tan((0.25 * Math.PI) / 180);
+      const sheet = (n, m, tri) => {
+        const v = [], f = [];
+        for (let j = 0; j <= m; j++) for (let i = 0; i <= n; i++) {
+          const x = (3 * i) / n;
+          v.push(`v ${x.toFixed(9)} ${((2 * j) / m).toFixed(9)} ${(t * Math.abs(x - 1.5)).toFixed(9)}`);
+        }
+        const id = (i, j) => j * (n + 1) + i + 1;
+        for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) {
+          if (tri) f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+          else f.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+        }
+        return `${v.join('\n')}\n${f.join('\n')}\n`;
+      };
+      const { page, context } = await openWith(browser, backend, { surface: sheet(24, 16, true), layout: sheet(2, 1, false) });
+      const kink = await page.evaluate(() => window.paneling.report().summary?.max_kink_deg ?? null);
+      await setControl(page, 'color-mode', 'zebra');
+      await setControl(page, 'show-seams', false);
+      await setControl(page, 'stripes', 20);
+      const r = await page.evaluate(async () => {
+        const view = window.paneling._view();
+        const cam = view.camera();
+        // Looking along the fold (from -y, 60° down): it is the canvas's middle column.
+        view.setCamera([0, 0, 0, cam[3], -Math.PI / 2, 1.05]);
+        view.fit();
+        view.setCamera([0, 0, 0, view.camera()[3], -Math.PI / 2, 1.05]);
+        const { width, height, rgba } = await view.image({ scale: 1 });
+        const centres = (x) => {
+          const out = [];
+          let start = -1;
+          for (let y = 0; y < height; y++) {
+            const i = 4 * (y * width + x);
+            const dark = rgba[i] + rgba[i + 1] + rgba[i + 2] < 3 * 90;
+            if (dark && start < 0) start = y;
+            if (!dark && start >= 0) { out.push((start + y - 1) / 2); start = -1; }
+          }
+          return out;
+        };
+        const cv = document.createElement('canvas');
+        cv.width = width; cv.height = height;
+        cv.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(rgba), width, height), 0, 0);
+        const url = cv.toDataURL('image/png');
+        const mid = width >> 1;
+        // Each line's position in column x2, extrapolated from columns x0 and x1 (lines are
+        // straight on a plane): the median miss is ~0 where the surface is smooth and the
+        // jump where the reflection turns.
+        const miss = (x0, x1, x2) => {
+          const [p, q, r] = [centres(x0), centres(x1), centres(x2)];
+          const near = (list, y) => list.reduce((best, z) => (Math.abs(z - y) < Math.abs(best - y) ? z : best), Infinity);
+          const d = q.map((y) => {
+            const slope = (y - near(p, y)) / (x1 - x0);
+            const want = y + slope * (x2 - x1);
+            return Math.abs(near(r, want) - want);
+          }).filter(Number.isFinite).sort((u, v) => u - v);
+          return { lines: q.length, miss: d.length ? d[d.length >> 1] : Infinity };
+        };
+        const beside = miss(mid - 30, mid - 20, mid - 10), across = miss(mid - 20, mid - 8, mid + 8);
+        return { beside, across, url };
+      });
+      fs.writeFileSync(`${ARTIFACTS}/${backend}-render-kink.png`, Buffer.from(r.url.split(',')[1], 'base64'));
+      delete r.url;
+      console.log(`# ${backend} 0.5° fold (max kink ${kink}): ${JSON.stringify(r)}`);
+      assert.ok(r.across.lines >= 5, `lines cross the fold: ${r.across.lines}`);
+      assert.ok(r.beside.miss < 2, `straight beside the fold: ${r.beside.miss.toFixed(1)} px off`);
+      assert.ok(r.across.miss > 3, `broken at the fold: ${r.across.miss.toFixed(1)} px off (lines 1.5 px wide)`);
       await context.close();
     });
 
