@@ -372,6 +372,7 @@ function autosave({ now = false } = {}) {
       inputSummary: app.inputSummary,
       options: uiOptions(),
       mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked, axes: $('show-axes').checked,
+      material: $('material').value, stripes: $('stripes').value, ground: $('show-ground').checked,
       camera: v ? v.camera() : null,
       result: app.shown ? {
         // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
@@ -398,6 +399,9 @@ async function restore(saved) {
   $('show-ghost').checked = !!saved.ghost;
   $('show-seams').checked = saved.seams !== false;
   $('show-axes').checked = !!saved.axes;
+  $('material').value = saved.material ?? 'auto';
+  $('stripes').value = saved.stripes ?? 20;
+  $('show-ground').checked = !!saved.ground;
   applyViewToggles();
   app.compared = saved.compared ?? null;
   renderCompare($('compare-table'), app.compared?.rows);
@@ -420,6 +424,9 @@ function applyViewToggles() {
   app.view.setGhost($('show-ghost').checked);
   app.view.setSeams($('show-seams').checked);
   app.view.setAxes($('show-axes').checked);
+  app.view.setMaterial($('material').value);
+  app.view.setGround($('show-ground').checked);
+  try { app.view.setStripes($('stripes').value); } catch (e) { showError(e.message); }
   ui.renderLegend($('legend'), app.view);
 }
 
@@ -456,7 +463,7 @@ function wire() {
   });
   $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
-  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
+  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes', 'material', 'stripes', 'show-ground']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
   $('present').addEventListener('click', () => present.enter());
   $('copy-link').addEventListener('click', () => links.copyLink());
@@ -564,6 +571,8 @@ window.paneling = {
   frontier: (options) => (options === undefined ? app.frontier : frontierPanel.compute(options)),
   show: (point) => frontierPanel.show(point),
   loadFrontier: (x) => frontierPanel.load(x),
+  // The View (www/view.js), for tests and the benchmark: lighting(), setMsaa(), image().
+  _view: () => app.view,
   // Beyond SPEC section 7: for presentations and tests.
   export: exportFile,
   exportFrontier,
