@@ -44,6 +44,14 @@ else
 fi
 
 cp -r www/. "$OUT/"
+# rhino3dm (npm, OpenNURBS in wasm) for .3dm import and export: served from dist/vendor/, loaded
+# by www/rhino.js only when a .3dm arrives or is asked for; its loader finds the wasm next to it.
+RHINO=node_modules/rhino3dm
+if [ ! -f "$RHINO/rhino3dm.module.js" ]; then
+  echo "[build] $RHINO missing: run npm install (rhino3dm is a dependency)" >&2; exit 1
+fi
+mkdir -p "$OUT/vendor"
+cp "$RHINO/rhino3dm.module.js" "$RHINO/rhino3dm.wasm" "$OUT/vendor/"
 for f in "$OUT"/pkg/*_bg.wasm; do
   printf '[build] %-28s %9d bytes (%d gzipped)\n' "$(basename "$f")" "$(stat -c %s "$f")" "$(gzip -9c "$f" | wc -c)"
 done

@@ -13,7 +13,13 @@ export function download(name, data, type) {
   setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 }
 
-const NAMES = { 'schedule-csv': ['schedule.csv', 'text/csv'], 'panels-obj': ['panels.obj', 'text/plain'], glb: ['glb', 'model/gltf-binary'] };
+const NAMES = { 'schedule-csv': ['schedule.csv', 'text/csv'], 'panels-obj': ['panels.obj', 'text/plain'], glb: ['glb', 'model/gltf-binary'], '3dm': ['3dm', 'model/vnd.3dm'] };
+
+/// The shown paneling as a .3dm (www/rhino.js, loaded on first use): the report + the worker's panel meshes.
+async function rhinoBytes(app, obj) {
+  const { reportTo3dm } = await import('./rhino.js');
+  return reportTo3dm(JSON.parse(new TextDecoder().decode(app.shown.reportBytes)), obj);
+}
 
 /// The export action over main.js's state and helpers.
 export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
@@ -46,7 +52,8 @@ export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
     const name = `${base}.${suffix}`;
     setStatus('solving', `exporting ${format}…`);
     try {
-      const data = await fromWorker(format, project ? app.shown?.options ?? uiOptions() : app.shown.options);
+      const data = format === '3dm' ? await rhinoBytes(app, await fromWorker('panels-obj', app.shown.options))
+        : await fromWorker(format, project ? app.shown?.options ?? uiOptions() : app.shown.options);
       download(name, data, type);
       setStatus('done', `exported ${name}`);
     } catch (e) {

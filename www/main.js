@@ -208,11 +208,12 @@ function stopRunning(reason) {
 
 /// `wait: false` (the boot, which solves next and saves then) does not wait for the autosave;
 /// `reply`: the worker's reply to this input's load, requested already (boot.js).
-async function load(input, { wait = true, reply = null } = {}) {
+async function load(input, { wait = true, reply = null, note = null } = {}) {
   stopRunning('cancelled: a new input was loaded');
   setStatus('loading', 'loading…');
   try {
     const r = await (reply ?? app.worker.load(input));
+    if (note) r.summary.message = note;
     showInput(r);
     setStatus('idle', `loaded ${r.summary.name}`);
     const saved = autosave({ now: true });
@@ -231,6 +232,13 @@ function loadExample(name, opts) {
 }
 
 async function loadFiles(files, roles) {
+  // A .3dm: www/rhino.js (loaded on first use) turns it into a project file, loaded as one; on
+  // an error nothing reaches the worker (the previous model and result stay).
+  if ([...files].some((f) => /\.3dm$/i.test(f.name))) {
+    setStatus('loading', 'reading the Rhino file…');
+    const r = await import('./rhino.js').then((m) => m.rhinoInput(files, uiOptions())).catch((e) => { throw fail(e); });
+    return load({ type: 'load-files', files: [r.file], roles: null }, { note: r.message });
+  }
   const list = await Promise.all([...files].map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
   return load({ type: 'load-files', files: list, roles: roles ?? null });
 }

@@ -14,15 +14,18 @@ const UNITS = { mm: 'Millimeters', cm: 'Centimeters', m: 'Meters' };
 export function parsePanelsObj(text) {
   const panels = new Map();
   const all = [];
-  let cur = null;
+  let cur = null, mold = null;
   for (const line of text.split('\n')) {
-    if (line.startsWith('v ')) {
+    const c = /^# mold (\d+) (\S+)/.exec(line);
+    if (c) mold = { mold: Number(c[1]), type: c[2] };
+    else if (line.startsWith('v ')) {
       const [, x, y, z] = line.trim().split(/\s+/);
       all.push([Number(x), Number(y), Number(z)]);
     } else if (line.startsWith('o ')) {
       const m = /^o panel_(\d+)/.exec(line.trim());
       if (!m) throw new Error(`panels OBJ: unexpected object line ${JSON.stringify(line.trim())}`);
-      cur = { first: all.length, positions: null, triangles: [] };
+      cur = { first: all.length, positions: null, triangles: [], ...mold };
+      mold = null;
       panels.set(Number(m[1]), cur);
     } else if (line.startsWith('f ')) {
       if (!cur) throw new Error('panels OBJ: a face before the first `o panel_<id>`');
@@ -98,6 +101,9 @@ export function writeModel(rh, report, panelsObj) {
     for (const p of report.panels) {
       const pm = meshes.get(p.id);
       if (!pm || !pm.triangles.length) throw new Error(`3dm export: the panels OBJ has no mesh for panel ${p.id}`);
+      if (pm.type != null && (pm.type !== p.type || pm.mold !== p.mold)) {
+        throw new Error(`3dm export: the panel meshes are of another paneling (panel ${p.id}: mold ${pm.mold} ${pm.type} there, mold ${p.mold} ${p.type} in the report)`);
+      }
       const m = new rh.Mesh();
       m.vertices().useDoublePrecisionVertices = true;
       for (const v of pm.positions) m.vertices().addPoint3d(v[0], v[1], v[2]);
