@@ -13,7 +13,7 @@ export const MAX_TRIANGLES = 5_000_000;
 export const MAX_SEGMENTS = 50_000;
 const DEFAULTS = { kink_deg: 1, divergence_mm: 3, deviation_mm: 50 };
 /// Metres per unit of the Rhino unit systems we read; mm, cm and m are kept, the others are
-/// converted to mm (below 1 cm) or m.
+/// converted to mm (units below 1 m) or m.
 const METRES = {
   Angstroms: 1e-10, Nanometers: 1e-9, Microns: 1e-6, Millimeters: 1e-3, Centimeters: 1e-2, Decimeters: 0.1,
   Meters: 1, Dekameters: 10, Hectometers: 100, Kilometers: 1000, Microinches: 2.54e-8, Mils: 2.54e-5,
@@ -83,7 +83,7 @@ async function read(rh, doc, file, options) {
   if (!units) {
     const m = METRES[unitName];
     if (!m) throw new Error(`${file}: the model's units are ${unitName}: use millimetres, centimetres or metres (Rhino: File › Properties › Units)`);
-    units = m < 0.01 ? 'mm' : 'm';
+    units = m < 1 ? 'mm' : 'm';
     scale = m / (MM[units] / 1000);
   }
   const fileMm = MM[units] / scale; // millimetres per file unit

@@ -15,21 +15,29 @@ export function yielder() {
   };
 }
 
+/// A number for integer cell coordinates (a hash: different cells may share it, so callers
+/// compare the points themselves).
+const cellKey = (a, b, c) => (Math.imul(a, 73856093) ^ Math.imul(b, 19349663) ^ Math.imul(c, 83492791)) & 0x3fffffff;
+
 /// Welds points (flat [x,y,z,...] array) closer than `tol`: returns {points (flat, the first
 /// point of each group), map (old index → new index)}.
 export function weld(flat, tol) {
   const n = flat.length / 3;
-  const cell = tol > 0 ? tol : 1e-12;
+  // Cells of twice the tolerance: a point's partners are in its own cell or the neighbour on
+  // its nearer side, per axis (8 cells).
+  const cell = 2 * (tol > 0 ? tol : 1e-12);
   const buckets = new Map();
   const out = [];
   const map = new Int32Array(n);
-  const key = (a, b, c) => `${a},${b},${c}`;
+  const key = cellKey;
   for (let i = 0; i < n; i++) {
     const x = flat[3 * i], y = flat[3 * i + 1], z = flat[3 * i + 2];
-    const cx = Math.floor(x / cell), cy = Math.floor(y / cell), cz = Math.floor(z / cell);
+    const fx = x / cell, fy = y / cell, fz = z / cell;
+    const cx = Math.floor(fx), cy = Math.floor(fy), cz = Math.floor(fz);
+    const sx = fx - cx < 0.5 ? -1 : 1, sy = fy - cy < 0.5 ? -1 : 1, sz = fz - cz < 0.5 ? -1 : 1;
     let found = -1;
-    for (let dx = -1; dx <= 1 && found < 0; dx++) for (let dy = -1; dy <= 1 && found < 0; dy++) for (let dz = -1; dz <= 1 && found < 0; dz++) {
-      const b = buckets.get(key(cx + dx, cy + dy, cz + dz));
+    for (let dx = 0; dx <= 1 && found < 0; dx++) for (let dy = 0; dy <= 1 && found < 0; dy++) for (let dz = 0; dz <= 1 && found < 0; dz++) {
+      const b = buckets.get(key(cx + dx * sx, cy + dy * sy, cz + dz * sz));
       if (!b) continue;
       for (const j of b) {
         const ex = out[3 * j] - x, ey = out[3 * j + 1] - y, ez = out[3 * j + 2] - z;
@@ -105,7 +113,7 @@ export class TriangleGrid {
       const [a, b] = this.bounds(t);
       const ca = a.map((x, k) => Math.floor((x - lo[k]) / this.cell)), cb = b.map((x, k) => Math.floor((x - lo[k]) / this.cell));
       for (let x = ca[0]; x <= cb[0]; x++) for (let y = ca[1]; y <= cb[1]; y++) for (let z = ca[2]; z <= cb[2]; z++) {
-        const k = `${x},${y},${z}`;
+        const k = cellKey(x, y, z);
         const list = this.cells.get(k);
         if (list) list.push(t / 3); else this.cells.set(k, [t / 3]);
       }
@@ -140,7 +148,7 @@ export class TriangleGrid {
     let best = null;
     const seen = new Set();
     for (let x = c0[0]; x <= c1[0]; x++) for (let y = c0[1]; y <= c1[1]; y++) for (let z = c0[2]; z <= c1[2]; z++) {
-      for (const t of this.cells.get(`${x},${y},${z}`) ?? []) {
+      for (const t of this.cells.get(cellKey(x, y, z)) ?? []) {
         if (seen.has(t)) continue;
         seen.add(t);
         const d = norm(sub(p, closestOnTriangle(p, this.corner(t, 0), this.corner(t, 1), this.corner(t, 2))));
@@ -214,7 +222,7 @@ export async function tessellate(s, { target, maxTriangles, reversed = false, on
       let changed = false;
       for (let i = 0; i + 1 < list.length; i++) {
         // Chord error falls with the square of the step: split into k parts to reach 80% of it.
-        const k = err[i] > target ? Math.min(64, Math.ceil(Math.sqrt(err[i] / (0.8 * target)))) : 1;
+        const k = err[i] > target ? Math.min(4096, Math.ceil(Math.sqrt(err[i] / (0.8 * target)))) : 1;
         if (k > 1) changed = true;
         for (let q = 1; q < k; q++) out.push(list[i] + (list[i + 1] - list[i]) * q / k);
         out.push(list[i + 1]);
