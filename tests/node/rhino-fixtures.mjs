@@ -121,3 +121,15 @@ export function emptyModel(rh) {
   doc.objects().add(new rh.PolylineCurve([[0, 0, 0], [1, 0, 0]]), attrs(rh, addLayer(rh, doc, 'Default')));
   return doc.toByteArray();
 }
+
+/// A full cylinder (r = 5 m, h = 3 m) on `surface` as a brep or an extrusion (`capped`: with
+/// its planar end caps, which are trimmed faces), and one closed polyline on it on `layout`.
+export function solidModel(rh, { kind = 'brep', capped = false } = {}) {
+  const doc = newDoc(rh);
+  const ls = addLayer(rh, doc, 'surface'), ll = addLayer(rh, doc, 'layout');
+  const cyl = new rh.Cylinder(new rh.Circle(5000), 3000);
+  doc.objects().add(kind === 'brep' ? cyl.toBrep(capped, capped) : rh.Extrusion.createCylinderExtrusion(cyl, capped, capped), attrs(rh, ls));
+  const at = (t, z) => [5000 * Math.cos(t), 5000 * Math.sin(t), z];
+  doc.objects().add(new rh.PolylineCurve([at(0, 0), at(0.3, 0), at(0.3, 1000), at(0, 1000), at(0, 0)]), attrs(rh, ll));
+  return doc.toByteArray();
+}

@@ -130,6 +130,22 @@ test('a NURBS cylinder: meshed within 5% of the thresholds, solved to one cylind
   assert.deepEqual(again.objects.map((o) => [o.layer, o.strings, o.faces]), back.objects.map((o) => [o.layer, o.strings, o.faces]));
 });
 
+test('breps and extrusions: untrimmed faces meshed (the seam of a closed surface welded), trimmed ones refused naming the face', async () => {
+  for (const kind of ['brep', 'extrusion']) {
+    const { project, message } = await projectFrom3dm(`${kind}.3dm`, fx.solidModel(rh, { kind }));
+    assert.match(message, /1 NURBS face\(s\)/);
+    // Closed around: every vertex has a partner across the seam welded away, so the mesh has
+    // as many vertices as grid columns × rows.
+    const V = project.surface.vertices;
+    assert.ok(V.every((v) => Math.abs(Math.hypot(v[0], v[1]) - 5000) < 1e-6));
+    const seam = V.filter((v) => Math.abs(v[1]) < 1e-6 && v[0] > 0).length;
+    const rows = new Set(V.map((v) => Math.round(v[2] * 1e3))).size;
+    assert.equal(seam, rows, `${kind}: one vertex per row on the seam`);
+    await assert.rejects(projectFrom3dm(`${kind}-capped.3dm`, fx.solidModel(rh, { kind, capped: true })),
+      { message: new RegExp(`^${kind}-capped\\.3dm: layer "surface", object 0 \\(${kind === 'brep' ? 'Brep' : 'Extrusion'}, id [0-9a-f-]+\\): face 1 is trimmed`) });
+  }
+});
+
 test('a ridge with a sharp layer: the ridge edges are sharp, the export puts them on Paneling::sharp seams', async () => {
   const { project, message } = await projectFrom3dm('ridge.3dm', fx.ridgeModel(rh));
   assert.match(message, /4 sharp edges/);
