@@ -105,6 +105,15 @@ async function read(rh, doc, file, options) {
     const layer = layers.get(a.layerIndex) ?? { name: '', path: `#${a.layerIndex}` };
     objects.push({ index: i, id: a.id, g, kind: g.constructor?.name ?? 'object', type: kindOf(rh, g), layer: layer.path, role: ROLES.find((r) => r === layer.name.toLowerCase()) ?? null });
   }
+  try {
+    return await fromObjects(rh, file, objects, { t, units, unitName, scale, fileMm, tol, notes, options });
+  } finally {
+    // rhino3dm's objects live in its wasm heap until deleted.
+    for (const o of objects) o.g.delete();
+  }
+}
+
+async function fromObjects(rh, file, objects, { t, units, unitName, scale, fileMm, tol, notes, options }) {
   const on = (role) => objects.filter((o) => o.role === role);
   let surfaceObjs, layoutObjs, taken = null;
   if (objects.some((o) => o.role)) {
@@ -130,11 +139,11 @@ async function read(rh, doc, file, options) {
   const sharp = sharpEdges(file, on('sharp'), layout, tol);
   const paths = on('paths').map((o) => {
     const p = o.type === 'curve' ? polylineOf(o.g) : null;
-    if (!p) throw new Error(`${file}: ${where(o)}: the layer "paths" holds polylines (the walking paths), not a ${o.type === 'curve' ? 'curve that is not a polyline' : o.type}`);
+    if (!p) throw new Error(`${file}: ${where(o)}: the layer "paths" holds polylines (the walking paths), not a ${o.type === 'curve' ? 'curve that is not a polyline' : o.kind}`);
     return p;
   });
   const occluders = on('occluders').map((o) => {
-    if (o.type !== 'mesh') throw new Error(`${file}: ${where(o)}: the layer "occluders" holds meshes, not a ${o.type}`);
+    if (o.type !== 'mesh') throw new Error(`${file}: ${where(o)}: the layer "occluders" holds meshes, not a ${o.kind}`);
     const m = meshData(o.g);
     return { vertices: m.vertices, triangles: m.faces.flatMap((f) => (f.length === 3 ? [f] : [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])).flat() };
   });
@@ -214,7 +223,10 @@ async function surfaceOf(rh, file, objs, { target, tol, targetLabel }) {
         const brep = o.type === 'extrusion' ? o.g.toBrep(true) : o.g;
         for (let i = 0; i < brep.faces().count; i++) {
           const f = brep.faces().get(i);
-          if (!f.duplicateFace(false).isSurface) {
+          const alone = f.duplicateFace(false);
+          const trimmed = !alone.isSurface;
+          alone.delete();
+          if (trimmed) {
             throw new Error(`${file}: ${where(o)}: face ${i} is trimmed; only untrimmed surfaces are meshed here (mesh it in Rhino, _Mesh, and put the mesh on the layer instead)`);
           }
           faces.push({ s: f, reversed: f.orientationIsReversed, label: ` face ${i}` });
@@ -232,7 +244,7 @@ async function surfaceOf(rh, file, objs, { target, tol, targetLabel }) {
         meshed++;
       }
     } else {
-      throw new Error(`${file}: ${where(o)}: the surface is made of meshes, NURBS surfaces, extrusions or breps, not a ${o.type}`);
+      throw new Error(`${file}: ${where(o)}: the surface is made of meshes, NURBS surfaces, extrusions or breps, not a ${o.kind}`);
     }
     if (T.length / 3 > MAX_TRIANGLES) throw new Error(`${file}: ${where(o)}: the surface has ${T.length / 3} triangles so far, over the limit of ${MAX_TRIANGLES}`);
   }
@@ -264,7 +276,7 @@ function layoutOf(file, objs, tol) {
       faces.push({ idx: q.map((_, i) => base + i), o, what: 'polyline' });
       polylines++;
     } else {
-      throw new Error(`${file}: ${where(o)}: the layout is a mesh or closed polylines, not a ${o.type}`);
+      throw new Error(`${file}: ${where(o)}: the layout is a mesh or closed polylines, not a ${o.kind}`);
     }
   }
   const { points, map } = weld(pts, tol);
@@ -349,7 +361,7 @@ function sharpEdges(file, objs, layout, tol) {
   const out = new Map();
   for (const o of objs) {
     const p = o.type === 'curve' ? polylineOf(o.g) : null;
-    if (!p) throw new Error(`${file}: ${where(o)}: the layer "sharp" holds polylines along layout edges, not a ${o.type === 'curve' ? 'curve that is not a polyline' : o.type}`);
+    if (!p) throw new Error(`${file}: ${where(o)}: the layer "sharp" holds polylines along layout edges, not a ${o.type === 'curve' ? 'curve that is not a polyline' : o.kind}`);
     const ids = p.map((q, k) => {
       const c = corner(q);
       if (c.i < 0) throw new Error(`${file}: ${where(o)}: point ${k} ${pt(q)} is not a layout corner (the nearest is ${fmt(c.d)} away, over the absolute tolerance ${tol})`);

@@ -44,8 +44,10 @@ export function gridMesh(rh, n, f) {
 
 /// A quarter cylinder of radius R and height H (mm) as an exact rational NURBS surface
 /// (axis = z), and a k × k layout of closed polylines on it. Options: `layout: false` leaves
-/// the layout out; `offset` lifts one corner off the surface; `open` leaves one polyline open.
-export function cylinderModel(rh, { R = 5000, H = 3000, k = 3, surfaceLayer = 'surface', layout = true, offset = 0, open = false } = {}) {
+/// the layout out; `offset` lifts one corner off the surface; `open` leaves one polyline open;
+/// `jitter` moves the first polyline's corners up by that much (mm); `circle` adds a circle to
+/// the layout.
+export function cylinderModel(rh, { R = 5000, H = 3000, k = 3, surfaceLayer = 'surface', layout = true, offset = 0, open = false, jitter = 0, circle = false } = {}) {
   const doc = newDoc(rh);
   const ls = addLayer(rh, doc, surfaceLayer), ll = addLayer(rh, doc, 'layout');
   const w = Math.SQRT1_2;
@@ -61,8 +63,10 @@ export function cylinderModel(rh, { R = 5000, H = 3000, k = 3, surfaceLayer = 's
     for (let i = 0; i < k; i++) for (let j = 0; j < k; j++) {
       const p = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
       if (offset && i === 1 && j === 1) p[2] = [p[2][0] * (1 + offset / R), p[2][1] * (1 + offset / R), p[2][2]];
+      if (jitter && i === 0 && j === 0) for (const q of p) q[2] += jitter;
       doc.objects().add(new rh.PolylineCurve(open && i === 0 && j === 0 ? p : [...p, p[0]]), attrs(rh, ll));
     }
+    if (circle) doc.objects().add(rh.ArcCurve.createFromCircle(new rh.Circle(100)), attrs(rh, ll));
   }
   return doc.toByteArray();
 }

@@ -79,6 +79,11 @@ test('a NURBS cylinder: meshed within 5% of the thresholds, solved to one cylind
   }
   assert.ok(worst <= 0.15, `chord error ${worst} mm over 5% of 3 mm`);
   assert.ok(worst > 0.05, `the mesh is not needlessly fine (${worst} mm, ${project.surface.triangles.length} triangles)`);
+  // Corners within the absolute tolerance (0.01 mm here) are one vertex: 4 × 4 corners.
+  assert.equal(project.layout.vertices.length, 16);
+  const jittered = await projectFrom3dm('jitter.3dm', fx.cylinderModel(rh, { jitter: 0.004 }));
+  assert.equal(jittered.project.layout.vertices.length, 16, 'corners 0.004 mm apart are welded');
+  assert.equal((await projectFrom3dm('apart.3dm', fx.cylinderModel(rh, { jitter: 0.05 }))).project.layout.vertices.length, 19, 'corners 0.05 mm apart are not');
   const { details } = await projectFrom3dm('tower.3dm', fs.readFileSync(src));
   assert.ok(details.chordErrorMm >= worst - 1e-9 && details.chordErrorMm <= 0.15, `reported ${details.chordErrorMm}, measured ${worst}`);
 
@@ -199,6 +204,7 @@ test('bad files: a clear message naming the file and the object; the CLI exits 1
     ['nothing.3dm', fx.emptyModel(rh), {}, /^nothing\.3dm: no layers named "surface" and "layout", and not two meshes .*found 0 mesh\(es\)/],
     ['curve.3dm', fx.noSurfaceModel(rh), {}, /^curve\.3dm: the layer "layout" holds nothing/],
     ['open.3dm', fx.cylinderModel(rh, { open: true }), {}, /^open\.3dm: layer "layout", object 1 \(PolylineCurve, id [0-9a-f-]+\): the polyline is open/],
+    ['circle.3dm', fx.cylinderModel(rh, { circle: true }), {}, /^circle\.3dm: layer "layout", object 10 \(ArcCurve, id [0-9a-f-]+\): a curve that is not a polyline; the layout is a mesh or closed polylines/],
     ['off.3dm', fx.cylinderModel(rh, { offset: 200 }), {}, /^off\.3dm: layer "layout", object 5 \(PolylineCurve, id [0-9a-f-]+\): the corner \(2600, 4500, 2000\) is not on the surface \(farther than the 50 mm deviation margin\)/],
     ['sharp.3dm', fx.ridgeModel(rh, { sharpOff: 300 }), {}, /^sharp\.3dm: layer "sharp", object 2 \(PolylineCurve, id [0-9a-f-]+\): point 2 \(300, 2000, 680\) is not a layout corner/],
     ['fine.3dm', fx.cylinderModel(rh), { divergence_mm: 1e-9 }, /^fine\.3dm: layer "surface", object 0 \(NurbsSurface, id [0-9a-f-]+\): meshing it to a chord error of 5e-11 mm needs at least \d+ triangles, over the limit of 5000000/],
