@@ -39,18 +39,21 @@ function kindOf(rh, g) {
   return 'other';
 }
 
-/// A mesh's vertices (flat, double precision) and triangles (quads split along a–c).
-function meshData(g) {
+/// A mesh's vertices (flat, double precision) and its faces (triangles and quads), or with
+/// `triangles`, its triangles flat (quads split along a–c).
+function meshData(g, { triangles = false } = {}) {
   const pts = g.vertices().toPoint3dArray();
-  const vertices = new Array(pts.length * 3);
+  const vertices = new Float64Array(pts.length * 3);
   pts.forEach((p, i) => { vertices[3 * i] = p[0]; vertices[3 * i + 1] = p[1]; vertices[3 * i + 2] = p[2]; });
-  const faces = [];
+  const faces = [], tris = [];
   const fl = g.faces();
   for (let i = 0; i < fl.count; i++) {
     const [a, b, c, d] = fl.get(i);
-    faces.push(c === d ? [a, b, c] : [a, b, c, d]);
+    if (!triangles) faces.push(c === d ? [a, b, c] : [a, b, c, d]);
+    else if (c === d) tris.push(a, b, c);
+    else tris.push(a, b, c, a, c, d);
   }
-  return { vertices, faces };
+  return triangles ? { vertices, triangles: tris } : { vertices, faces };
 }
 
 /// A curve's polyline points, or null when it is not a polyline.
@@ -144,8 +147,7 @@ async function fromObjects(rh, file, objects, { t, units, unitName, scale, fileM
   });
   const occluders = on('occluders').map((o) => {
     if (o.type !== 'mesh') throw new Error(`${file}: ${where(o)}: the layer "occluders" holds meshes, not a ${o.kind}`);
-    const m = meshData(o.g);
-    return { vertices: m.vertices, triangles: m.faces.flatMap((f) => (f.length === 3 ? [f] : [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])).flat() };
+    return meshData(o.g, { triangles: true });
   });
 
   const triples = (flat) => Array.from({ length: flat.length / 3 }, (_, i) => [flat[3 * i] * scale, flat[3 * i + 1] * scale, flat[3 * i + 2] * scale]);
@@ -203,18 +205,14 @@ function fallback(file, objects) {
 
 /// The surface objects joined into one welded triangle mesh.
 async function surfaceOf(rh, file, objs, { target, tol, targetLabel }) {
-  const V = [], T = [];
-  let meshed = 0, chordError = 0, samples = 0, meshes = 0;
-  const add = (vertices, triangles) => {
-    const base = V.length / 3;
-    for (const x of vertices) V.push(x);
-    for (const i of triangles) T.push(i + base);
-  };
+  const parts = [];
+  let meshed = 0, chordError = 0, samples = 0, meshes = 0, nv = 0, nt = 0;
+  const add = (vertices, triangles) => { parts.push([vertices, triangles, nv]); nv += vertices.length / 3; nt += triangles.length / 3; };
   for (const o of objs) {
     if (o.type === 'mesh') {
-      const m = meshData(o.g);
-      if (!m.faces.length) throw new Error(`${file}: ${where(o)}: the mesh has no faces`);
-      add(m.vertices, m.faces.flatMap((f) => (f.length === 3 ? f : [f[0], f[1], f[2], f[0], f[2], f[3]])));
+      const m = meshData(o.g, { triangles: true });
+      if (!m.triangles.length) throw new Error(`${file}: ${where(o)}: the mesh has no faces`);
+      add(m.vertices, m.triangles);
       meshes++;
     } else if (['surface', 'brep', 'extrusion'].includes(o.type)) {
       const faces = [];
@@ -233,7 +231,7 @@ async function surfaceOf(rh, file, objs, { target, tol, targetLabel }) {
         }
       }
       for (const f of faces) {
-        const left = MAX_TRIANGLES - T.length / 3;
+        const left = MAX_TRIANGLES - nt;
         const r = await tessellate(f.s, {
           target, maxTriangles: left, reversed: f.reversed,
           onTooMany: (n) => new Error(`${file}: ${where(o)}${f.label}: meshing it to a chord error of ${targetLabel} needs at least ${n} triangles, over the limit of ${MAX_TRIANGLES} (${left} left for it): raise the divergence threshold or the deviation margin, or mesh it in Rhino and put the mesh on the layer`),
@@ -246,7 +244,13 @@ async function surfaceOf(rh, file, objs, { target, tol, targetLabel }) {
     } else {
       throw new Error(`${file}: ${where(o)}: the surface is made of meshes, NURBS surfaces, extrusions or breps, not a ${o.kind}`);
     }
-    if (T.length / 3 > MAX_TRIANGLES) throw new Error(`${file}: ${where(o)}: the surface has ${T.length / 3} triangles so far, over the limit of ${MAX_TRIANGLES}`);
+    if (nt > MAX_TRIANGLES) throw new Error(`${file}: ${where(o)}: the surface has ${nt} triangles so far, over the limit of ${MAX_TRIANGLES}`);
+  }
+  const V = new Float64Array(3 * nv), T = new Int32Array(3 * nt);
+  let at = 0;
+  for (const [vertices, triangles, base] of parts) {
+    V.set(vertices, 3 * base);
+    for (let k = 0; k < triangles.length; k++) T[at++] = triangles[k] + base;
   }
   const w = weldMesh(V, T, tol);
   if (!w.triangles.length) throw new Error(`${file}: the surface (${objs.map(where).join('; ')}) has no triangle of non-zero size`);
@@ -262,7 +266,7 @@ function layoutOf(file, objs, tol) {
     if (o.type === 'mesh') {
       const m = meshData(o.g);
       const base = pts.length / 3;
-      pts.push(...m.vertices);
+      for (const x of m.vertices) pts.push(x);
       m.faces.forEach((f, k) => faces.push({ idx: f.map((i) => i + base), o, what: `face ${k}` }));
       meshes++;
     } else if (o.type === 'curve') {

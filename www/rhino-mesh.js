@@ -20,40 +20,45 @@ export function yielder() {
 const cellKey = (a, b, c) => (Math.imul(a, 73856093) ^ Math.imul(b, 19349663) ^ Math.imul(c, 83492791)) & 0x3fffffff;
 
 /// Welds points (flat [x,y,z,...] array) closer than `tol`: returns {points (flat, the first
-/// point of each group), map (old index → new index)}.
+/// point of each group), map (old index → new index)}. A hash table of cells (typed arrays:
+/// a million points in well under a second).
 export function weld(flat, tol) {
   const n = flat.length / 3;
   // Cells of twice the tolerance: a point's partners are in its own cell or the neighbour on
   // its nearer side, per axis (8 cells).
   const cell = 2 * (tol > 0 ? tol : 1e-12);
-  const buckets = new Map();
-  const out = [];
+  let size = 1;
+  while (size < 2 * n) size *= 2;
+  const mask = size - 1;
+  const head = new Int32Array(size).fill(-1); // slot → last output point hashed there
+  const next = new Int32Array(n);              // output point → previous one in its slot
+  const out = new Float64Array(3 * n);
   const map = new Int32Array(n);
-  const key = cellKey;
+  const tol2 = tol * tol;
+  let m = 0;
   for (let i = 0; i < n; i++) {
     const x = flat[3 * i], y = flat[3 * i + 1], z = flat[3 * i + 2];
     const fx = x / cell, fy = y / cell, fz = z / cell;
     const cx = Math.floor(fx), cy = Math.floor(fy), cz = Math.floor(fz);
     const sx = fx - cx < 0.5 ? -1 : 1, sy = fy - cy < 0.5 ? -1 : 1, sz = fz - cz < 0.5 ? -1 : 1;
     let found = -1;
-    for (let dx = 0; dx <= 1 && found < 0; dx++) for (let dy = 0; dy <= 1 && found < 0; dy++) for (let dz = 0; dz <= 1 && found < 0; dz++) {
-      const b = buckets.get(key(cx + dx * sx, cy + dy * sy, cz + dz * sz));
-      if (!b) continue;
-      for (const j of b) {
+    for (let d = 0; d < 8 && found < 0; d++) {
+      let j = head[cellKey(cx + (d & 1) * sx, cy + ((d >> 1) & 1) * sy, cz + (d >> 2) * sz) & mask];
+      for (; j >= 0; j = next[j]) {
         const ex = out[3 * j] - x, ey = out[3 * j + 1] - y, ez = out[3 * j + 2] - z;
-        if (ex * ex + ey * ey + ez * ez <= tol * tol) { found = j; break; }
+        if (ex * ex + ey * ey + ez * ez <= tol2) { found = j; break; }
       }
     }
     if (found < 0) {
-      found = out.length / 3;
-      out.push(x, y, z);
-      const k = key(cx, cy, cz);
-      const b = buckets.get(k);
-      if (b) b.push(found); else buckets.set(k, [found]);
+      found = m++;
+      out[3 * found] = x; out[3 * found + 1] = y; out[3 * found + 2] = z;
+      const slot = cellKey(cx, cy, cz) & mask;
+      next[found] = head[slot];
+      head[slot] = found;
     }
     map[i] = found;
   }
-  return { points: out, map };
+  return { points: out.slice(0, 3 * m), map };
 }
 
 /// A mesh {vertices: flat array, triangles: flat array} welded within `tol`; triangles that
