@@ -172,6 +172,14 @@ test('a ridge with a sharp layer: the ridge edges are sharp, the export puts the
   assert.equal(back.count('Paneling::sharp seams'), 4);
   assert.equal(back.count('Paneling::seams'), report.seams.length - 4);
   assert.equal(back.objects.filter((o) => o.strings.panel != null).length, 16);
+  // Every mold's extent is there; a flat (plane) mold's extent box is one rectangle.
+  const molds = back.objects.filter((o) => o.layer === 'Paneling::molds');
+  assert.equal(molds.length, report.molds.length);
+  for (const m of molds) {
+    assert.equal(m.kind, 'Mesh');
+    if (m.strings.type === 'plane') assert.equal(m.faces, 1, 'a plane mold is flat');
+  }
+  assert.ok(molds.some((m) => m.strings.type === 'plane'), `plane molds among ${molds.map((m) => m.strings.type)}`);
 });
 
 test('layer names in any case, centimetres, paths and occluders; no role layers; units converted or refused', async () => {
