@@ -17,8 +17,7 @@ const NAMES = { 'schedule-csv': ['schedule.csv', 'text/csv'], 'panels-obj': ['pa
 
 /// The shown paneling as a .3dm (www/rhino.js, loaded on first use): the report + the worker's panel meshes.
 async function rhinoBytes(app, obj) {
-  const { reportTo3dm } = await import('./rhino.js');
-  return reportTo3dm(JSON.parse(new TextDecoder().decode(app.shown.reportBytes)), obj);
+  return (await import('./rhino.js')).rhinoExport(app.shown.reportBytes, obj);
 }
 
 /// The export action over main.js's state and helpers.

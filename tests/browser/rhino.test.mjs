@@ -6,12 +6,15 @@
 // rhino3dm reads back (layers, panels with user strings, units); a file without role layers says
 // which mesh it took; a truncated file and a layout off the surface give messages naming the
 // file and the object while the previous model and result stay. Under the Content-Security-
-// Policy of the published site (script-src 'self' 'wasm-unsafe-eval') the page says clearly
-// why it cannot read the file (rhino3dm's bindings need 'unsafe-eval').
+// Policy of the published site (script-src 'self' 'wasm-unsafe-eval') on the page, a .3dm
+// loads (rhino3dm runs in a module worker, which the page's policy does not cover); with that
+// policy on the worker scripts too, the page says why it cannot (rhino3dm needs 'unsafe-eval').
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { serve, launch, openPage, waitState, ARTIFACTS, BACKENDS } from './helpers.mjs';
+import http from 'node:http';
+import path from 'node:path';
+import { serve, launch, openPage, waitState, ARTIFACTS, BACKENDS, DIST } from './helpers.mjs';
 import { rhino3dm } from '../../www/rhino.js';
 import * as fx from '../node/rhino-fixtures.mjs';
 
@@ -113,24 +116,54 @@ for (const backend of BACKENDS) {
   });
 }
 
-test('under the published site\'s Content-Security-Policy the page says why a .3dm cannot be read', async () => {
-  const browser = await launch(BACKENDS.at(-1));
+/// dist/ under /app/ with a Content-Security-Policy header on the page alone (as the published
+/// site's <meta> gives it) or on every response (the worker scripts too).
+function cspServer(policy, everywhere) {
+  const types = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css' };
+  const server = http.createServer((req, res) => {
+    const rel = new URL(req.url, 'http://x').pathname.replace(/^\/app\//, '') || 'index.html';
+    const file = path.join(DIST, path.normalize(rel));
+    if (!file.startsWith(DIST) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); res.end(); return; }
+    const headers = { 'content-type': types[path.extname(file)] ?? 'application/octet-stream' };
+    if (everywhere || rel === 'index.html') headers['content-security-policy'] = policy;
+    res.writeHead(200, headers);
+    fs.createReadStream(file).pipe(res);
+  });
+  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve({ url: `http://127.0.0.1:${server.address().port}/app/`, close: () => new Promise((r) => { server.close(r); server.closeAllConnections(); }) })));
+}
+
+test('the published site\'s Content-Security-Policy: on the page, a .3dm loads (rhino3dm runs in a worker); on the worker scripts too, the page says why not', async () => {
+  const backend = BACKENDS.at(-1);
+  const browser = await launch(backend);
+  const csp = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'";
   try {
-    const context = await browser.newContext();
-    const page = await context.newPage();
-    const csp = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'";
-    await page.route('**/app/?*', async (route) => {
-      const html = fs.readFileSync(new URL('../../dist/index.html', import.meta.url), 'utf8');
-      await route.fulfill({ contentType: 'text/html', headers: { 'content-security-policy': csp }, body: html });
-    });
-    await page.goto(`${srv.url}?example=none&fresh${BACKENDS.at(-1) === 'webgl2' ? '&backend=webgl2' : ''}`);
-    await waitState(page, 'idle,done');
-    const msg = await page.evaluate(async (b) => {
-      try { await window.paneling.loadFiles([new File([new Uint8Array(b)], 'tower.3dm')]); return 'loaded'; } catch (e) { return e.message; }
-    }, [...fx.cylinderModel(rh)]);
-    // rhino3dm 8.35.0's embind bindings call `new Function`: without 'unsafe-eval' it cannot start.
-    assert.match(msg, /cannot start rhino3dm: this page's Content-Security-Policy forbids what it needs \('unsafe-eval' in script-src\)/);
-    await context.close();
+    for (const everywhere of [false, true]) {
+      const s = await cspServer(csp, everywhere);
+      const context = await browser.newContext();
+      const page = await context.newPage();
+      const violations = [];
+      // (The page's inline styles are the present helper's business: only scripts count here.)
+      page.on('console', (m) => { if (/Content Security Policy/i.test(m.text()) && /script-src|unsafe-eval|worker-src/.test(m.text())) violations.push(m.text()); });
+      await page.goto(`${s.url}?example=none&fresh${backend === 'webgl2' ? '&backend=webgl2' : ''}`);
+      await waitState(page, 'idle,done');
+      const msg = await page.evaluate(async (b) => {
+        try {
+          await window.paneling.loadFiles([new File([new Uint8Array(b)], 'tower.3dm')]);
+          const r = await window.paneling.solve({});
+          return `solved: ${r.summary.molds_by_type.cylinder} cylinder mold(s)`;
+        } catch (e) { return e.message; }
+      }, [...fx.cylinderModel(rh)]);
+      if (!everywhere) {
+        assert.equal(msg, 'solved: 1 cylinder mold(s)');
+        assert.deepEqual(violations, []);
+      } else {
+        // rhino3dm 8.35.0's embind bindings call `new Function`: without 'unsafe-eval' in the
+        // worker's own policy it cannot start.
+        assert.match(msg, /cannot start rhino3dm: this page's Content-Security-Policy forbids what it needs \('unsafe-eval' in script-src\)/);
+      }
+      await context.close();
+      await s.close();
+    }
   } finally {
     await browser.close();
   }
