@@ -4,8 +4,8 @@
 // pointAt / domain / getSpanVector) fine enough that its chord error, measured against the
 // surface's own evaluation, stays under a target. Runs in the page and in Node.
 
-/// Yields to the event loop every ~40 ms, so that meshing a large surface in the page's thread
-/// never freezes it for long.
+/// Yields to the event loop every ~40 ms, so that meshing a large surface never holds its
+/// thread for long (the page runs it in a worker; in Node it keeps timers and signals alive).
 export function yielder() {
   let last = Date.now();
   return async () => {
