@@ -13,7 +13,12 @@ export function download(name, data, type) {
   setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 }
 
-const NAMES = { 'schedule-csv': ['schedule.csv', 'text/csv'], 'panels-obj': ['panels.obj', 'text/plain'], glb: ['glb', 'model/gltf-binary'] };
+const NAMES = { 'schedule-csv': ['schedule.csv', 'text/csv'], 'panels-obj': ['panels.obj', 'text/plain'], glb: ['glb', 'model/gltf-binary'], '3dm': ['3dm', 'model/vnd.3dm'] };
+
+/// The shown paneling as a .3dm (www/rhino.js, loaded on first use): the report + the worker's panel meshes.
+async function rhinoBytes(app, obj) {
+  return (await import('./rhino.js')).rhinoExport(app.shown.reportBytes, obj);
+}
 
 /// The export action over main.js's state and helpers.
 export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
@@ -63,7 +68,8 @@ export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
     const name = `${base}.${suffix}`;
     setStatus('solving', `exporting ${format}…`);
     try {
-      const data = await fromWorker(format, project ? app.shown?.options ?? uiOptions() : app.shown.options);
+      const data = format === '3dm' ? await rhinoBytes(app, await fromWorker('panels-obj', app.shown.options))
+        : await fromWorker(format, project ? app.shown?.options ?? uiOptions() : app.shown.options);
       download(name, data, type);
       setStatus('done', `exported ${name}`);
     } catch (e) {
