@@ -114,6 +114,17 @@ impl Problem {
 
     /// Validates a project and builds the problem.
     pub fn from_project(p: &Project) -> Result<Problem, Error> {
+        Self::build(p, true)
+    }
+
+    /// [`Problem::from_project`] for a layout that a rationalisation moved (`crate::rational`):
+    /// its vertices may lie farther from F than the deviation margin — the report measures
+    /// and flags that — so they are not rejected as a user's layout would be.
+    pub fn from_moved_layout(p: &Project) -> Result<Problem, Error> {
+        Self::build(p, false)
+    }
+
+    fn build(p: &Project, vertices_near_f: bool) -> Result<Problem, Error> {
         let metres_per_unit = units_to_metres(&p.units).ok_or_else(|| {
             InputError::element("project", "units", ErrorKind::OutOfRange, format!("unknown units {:?} (use m, cm or mm)", p.units))
         })?;
@@ -159,7 +170,7 @@ impl Problem {
             }
         }
         for (i, &v) in layout.vertices.iter().enumerate() {
-            if !used[i] {
+            if !used[i] || !vertices_near_f {
                 continue;
             }
             let d = surface.distance(v);

@@ -452,3 +452,87 @@ proptest! {
         same_outcome(&before, &check(&problem, &swapped))?;
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Per-panel figures next to custom panels.
+
+/// A height field meshed `sub` F-quads per panel (1: F's edges are the seams themselves).
+fn coarse_height_field(c: [f64; 4], w: f64, h: f64, nu: usize, nv: usize, sub: usize) -> Project {
+    analytic::grid_project(
+        &move |u, v| {
+            let (x, y) = (u - 0.5, v - 0.5);
+            DVec3::new(x * w, y * h, c[0] * x * x + c[1] * y * y + c[2] * x * y + c[3] * x * x * x)
+        },
+        nu,
+        nv,
+        sub,
+    )
+}
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// Next to custom panels (every other panel custom, the rest own fits, curve points moved
+    /// by the curve network): every panel's `max_kink_deg`, `max_divergence_mm` and
+    /// `max_deviation_mm` are the maxima over the seam samples (and interior points) that the
+    /// same report lists, as an outside check recomputes them; `check` compares them and finds
+    /// nothing; and a custom panel's seam points lie on its own side of the seam (SPEC section
+    /// 2: within the panel's segment), within 1e-6 of the seam's length (the plane through the
+    /// seam's chord along F's normal, which turns with the normal that defines it).
+    #[test]
+    fn panel_figures_are_the_maxima_over_their_listed_points_next_to_custom_panels(
+        c in prop::array::uniform4(-0.8f64..0.8), w in 2.0f64..8.0, h in 2.0f64..8.0,
+        nu in 2usize..5, nv in 2usize..4, sub in prop::sample::select(vec![1usize, 2, 4]),
+        kind in prop::sample::select(vec![MoldType::Plane, MoldType::Cylinder, MoldType::Paraboloid, MoldType::Torus]),
+        offset_seed in any::<u64>(), units in prop::sample::select(vec!["m", "mm"]),
+    ) {
+        let mut p = coarse_height_field(c, w, h, nu, nv, sub);
+        if units == "mm" {
+            p = analytic::moved(p, DMat3::from_diagonal(DVec3::splat(1000.0)), DVec3::ZERO);
+            p.units = "mm".into();
+        }
+        let problem = Problem::from_project(&p).unwrap();
+        let kinds = if nu % 2 == 0 { vec![MoldType::Custom, kind, kind] } else { vec![MoldType::Custom, kind] };
+        let sol = fitted_paneling(&problem, &kinds, random_offsets(&problem, offset_seed).into_iter().map(|o| o.into_iter().map(|x| x / problem.metres_per_unit).collect()).collect());
+        prop_assume!(sol.panels.iter().enumerate().any(|(i, _)| sol.panel_kind(i) == MoldType::Custom));
+        let ev = evaluate(&problem, &sol);
+        let report = paneling::io::report_build::build_report(&problem, &sol, &ev, [("total".to_string(), 0.0)].into());
+        let out = check(&problem, &report);
+        prop_assert!(out.problems.is_empty(), "{:?}", out.problems);
+        let mm = problem.mm();
+        let mut kink = vec![0.0f64; report.panels.len()];
+        let mut div = vec![0.0f64; report.panels.len()];
+        for (si, s) in report.seams.iter().enumerate() {
+            let e = problem.layout.edge(s.vertices[0], s.vertices[1]).unwrap();
+            let [a, b] = problem.layout.edges[e].vertices.map(|v| problem.layout.vertices[v as usize]);
+            for k in 0..s.curve_points.len() {
+                let (pi, pj) = (DVec3::from_array(s.points_i[k]), DVec3::from_array(s.points_j[k]));
+                for (side, &pid) in s.panels.iter().enumerate() {
+                    if !s.sharp {
+                        kink[pid] = kink[pid].max(out.kink_deg[si][k]);
+                    }
+                    div[pid] = div[pid].max((pi - pj).length() / mm);
+                    if report.panels[pid].kind == "custom" {
+                        let q = if side == 0 { pi } else { pj };
+                        let centre = problem.segments[report.panels[pid].segment].fan.centre;
+                        let n = problem.surface.closest(q).normal;
+                        let m = (b - a).cross(n).normalize();
+                        let (at, own) = (m.dot(q - a), m.dot(centre - a));
+                        prop_assert!(at * own.signum() >= -1e-6 * (b - a).length(), "seam {} sample {}: custom panel {}'s point is {:.3e} mm past the seam", si, k, pid, -at * own.signum() / mm);
+                    }
+                }
+            }
+        }
+        for (i, pe) in report.panels.iter().enumerate() {
+            prop_assert!((pe.max_kink_deg - kink[i]).abs() <= 1e-9 * (1.0 + kink[i]), "panel {} ({}): max_kink_deg {} but its seams give {}", i, pe.kind, pe.max_kink_deg, kink[i]);
+            prop_assert!((pe.max_divergence_mm - div[i]).abs() <= 1e-9 * (1.0 + div[i]), "panel {}: max_divergence_mm {} but its seams give {}", i, pe.max_divergence_mm, div[i]);
+        }
+        // A report whose panel figure is below its seams' is flagged.
+        if let Some(i) = (0..report.panels.len()).find(|&i| kink[i] > 1e-3) {
+            let mut bad = report.clone();
+            bad.panels[i].max_kink_deg = 0.8 * kink[i];
+            let flagged = check(&problem, &bad);
+            prop_assert!(flagged.problems.iter().any(|m| m.starts_with(&format!("panel {i}: max_kink_deg"))), "{:?}", flagged.problems);
+        }
+    }
+}

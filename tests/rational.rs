@@ -216,3 +216,56 @@ fn rational_facade_pq_conical_and_strips() {
         assert!(c.problems.is_empty(), "{label} check: {:?}", c.problems);
     }
 }
+
+/// A quad layout over a wave (F: z = 0.6 sin(0.9 x) cos(0.7 y) over `n × m` m, meshed finely),
+/// one-metre cells whose interior vertices are moved up to ±15% of a cell in x and y
+/// (deterministic), every vertex on the wave.
+fn jittered_wave(n: usize, m: usize) -> Project {
+    let z = |x: f64, y: f64| 0.6 * (0.9 * x).sin() * (0.7 * y).cos();
+    let (w, h) = (n as f64, m as f64);
+    let mut p = analytic::grid_project(&|u, v| DVec3::new(u * w, v * h, z(u * w, v * h)), n, m, 8);
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut jitter = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        0.15 * (2.0 * (s >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+    };
+    for j in 1..m {
+        for i in 1..n {
+            let (x, y) = (i as f64 + jitter(), j as f64 + jitter());
+            p.layout.vertices[j * (n + 1) + i] = [x, y, z(x, y)];
+        }
+    }
+    p
+}
+
+#[test]
+fn rational_jittered_wave_reports_what_it_reached_instead_of_blaming_the_layout() {
+    let p = jittered_wave(10, 6);
+    // The input is fine: its layout lies on the wave.
+    let pr = Problem::from_project(&p).expect("the jittered layout is on F");
+    let margin = p.thresholds.deviation_mm;
+    let mut over = 0;
+    for (label, out) in [("pq", pq_solution(&p, false)), ("pq --conical", pq_solution(&p, true)), ("strips", strips_solution(&p, 2))] {
+        let (sol, res) = out.unwrap_or_else(|e| panic!("{label}: a report, not an error: {e}"));
+        let r = &sol.report;
+        println!("{label}: valid {}, planarity rel {:.1e}, move {:.1} mm, dev {:.1} mm, messages {:?}", r.valid, res.planarity_rel_max, res.max_move * 1e3, r.summary.max_deviation_mm, r.messages);
+        let rp = res.project.as_ref().unwrap();
+        // The report checks against its own (moved) mesh, whether or not it left the margin.
+        let c = check(&Problem::from_moved_layout(rp).unwrap(), r);
+        assert!(c.problems.is_empty(), "{label} check: {:?}", c.problems);
+        assert_eq!(c.violations == 0, r.valid, "{label}");
+        let reached = r.messages.iter().find(|m| m.starts_with(&format!("{label}: ")));
+        if r.summary.max_deviation_mm > margin {
+            over += 1;
+            assert!(!r.valid, "{label}: over the margin is not valid");
+            let m = reached.unwrap_or_else(|| panic!("{label}: a message says what it reached: {:?}", r.messages));
+            assert!(m.contains("cannot") && m.contains("hold on this layout") && m.contains("planarity of") && m.contains(&format!("{:.1} mm from the surface", r.summary.max_deviation_mm)), "{m}");
+        }
+        for m in &r.messages {
+            assert!(!m.contains("layout: vertex"), "{label} blames the layout: {m}");
+        }
+    }
+    assert!(pr.layout.faces.len() == 60 && over > 0, "the wave is meant to push at least one method over the margin");
+}

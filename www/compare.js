@@ -7,7 +7,8 @@ const fmt = (x, d = 2) => (x == null || !Number.isFinite(x) ? '–' : Number(x).
 const esc = (s) => String(s).replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`);
 
 /// Fills the table: one row per method (cost, kink, divergence, deviation, valid) and a line
-/// under it with the panels by type (or the reason the method could not run).
+/// under it with the panels by type (or the reason the method could not run), and one line
+/// per report message (e.g. what a rationalisation reached where it could not meet the margin).
 export function renderCompare(table, rows) {
   if (!rows) { table.innerHTML = '<tr><td class="muted">press Compare: the solver beside planar quads (PQ), conical PQ and developable strips</td></tr>'; return; }
   let h = '<thead><tr><th>method</th><th>cost</th><th>max kink °</th><th>max div. mm</th><th>max dev. mm</th><th>valid</th></tr></thead><tbody>';
@@ -22,7 +23,10 @@ export function renderCompare(table, rows) {
       `<td data-key="deviation">${fmt(r.max_deviation_mm, 1)}</td><td data-key="valid">${r.valid ? 'yes' : 'no'}</td></tr>` +
       `<tr data-method="${esc(r.method)}" class="sub"><td colspan="6" data-key="panels">${r.panels} panels: ` +
       `${types.map((t) => `${esc(t)} ${r.panels_by_type[t]}`).join(', ')}${r.molds ? ` · ${r.molds} mold${r.molds === 1 ? '' : 's'}` : ''}` +
-      `${r.planarity_mm != null ? ` · planarity ${r.planarity_mm.toExponential(1)} mm` : ''}</td></tr>`;
+      `${r.planarity_mm != null ? ` · planarity ${r.planarity_mm.toExponential(1)} mm` : ''}</td></tr>` +
+      // Why a row is what it is (a rationalisation that could not meet planarity and the
+      // deviation margin together says what it reached).
+      (r.messages ?? []).map((m) => `<tr data-method="${esc(r.method)}" class="sub reason"><td colspan="6" class="error" data-key="reason">${esc(m)}</td></tr>`).join('');
   }
   table.innerHTML = h + '</tbody>';
 }

@@ -310,7 +310,9 @@ fn run_check(paths: &[PathBuf], surface: &Option<PathBuf>, layout: &Option<PathB
     project.seam_samples = report.seam_samples;
     project.units = report.units.clone();
     project.costs = CostSpec::Table(report.cost_table.clone());
-    let problem = Problem::from_project(&project)?;
+    // A layout vertex off F (a rationalisation's moved mesh) is measured, not refused: the
+    // check judges the report, whose deviations there count as violations.
+    let problem = Problem::from_moved_layout(&project)?;
     let out = paneling::quality::check::check(&problem, &report);
     for p in &out.problems {
         eprintln!("{name}: {p}");

@@ -37,6 +37,35 @@ fn v(a: [f64; 3]) -> DVec3 {
     DVec3::from_array(a)
 }
 
+/// A panel's maxima over the points the report lists for it.
+#[derive(Debug, Clone, Copy, Default)]
+struct PanelMaxima {
+    kink: f64,
+    divergence: f64,
+    deviation: f64,
+}
+
+/// Where panel `i`'s reported figures differ from the maxima over its listed points `o`:
+/// kink and divergence come from its seams alone, so they must be equal; the deviation must be
+/// at least the listed points' and, for a panel without layout boundary edges (whose samples
+/// the report does not list), equal to it.
+fn panel_disagreements(problem: &Problem, report: &Report, i: usize, o: &PanelMaxima) -> Vec<String> {
+    let p = &report.panels[i];
+    let off = |a: f64, b: f64| (a - b).abs() > 1e-4 * (1.0 + b.abs());
+    let mut out = Vec::new();
+    if off(p.max_kink_deg, o.kink) {
+        out.push(format!("panel {i}: max_kink_deg is {} but its seams' samples give {}", p.max_kink_deg, o.kink));
+    }
+    if off(p.max_divergence_mm, o.divergence) {
+        out.push(format!("panel {i}: max_divergence_mm is {} but its seams' samples give {}", p.max_divergence_mm, o.divergence));
+    }
+    let on_boundary = problem.layout.face_edges[p.segment].iter().any(|&e| !problem.layout.edges[e as usize].is_seam());
+    if p.max_deviation_mm < o.deviation - 1e-4 * (1.0 + o.deviation) || (!on_boundary && off(p.max_deviation_mm, o.deviation)) {
+        out.push(format!("panel {i}: max_deviation_mm is {} but its seam samples and interior points give {}", p.max_deviation_mm, o.deviation));
+    }
+    out
+}
+
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
 }
@@ -132,6 +161,9 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
         bad(format!("report has {} seams, the layout has {nseams}", report.seams.len()));
     }
     let tiny = 1e-6;
+    // Per panel, the maxima over its listed points (SPEC section 6: a panel's figures are the
+    // maxima over its seam samples, and its interior points for the deviation).
+    let mut listed_max = vec![PanelMaxima::default(); nseg];
     for (si, s) in report.seams.iter().enumerate() {
         out.kink_deg.push(Vec::new());
         let Some(e) = problem.layout.edge(s.vertices[0], s.vertices[1]) else {
@@ -190,7 +222,16 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
             let div = (pi - pj).length() / mm;
             let kink = angle_deg(ni, nj);
             out.kink_deg[si].push(kink);
-            let dev = [c, pi, pj].iter().map(|&x| problem.surface.distance(x) / mm).fold(0.0, f64::max);
+            let [dev_c, dev_i, dev_j] = [c, pi, pj].map(|x| problem.surface.distance(x) / mm);
+            let dev = dev_c.max(dev_i).max(dev_j);
+            for (pid, d) in [(s.panels[0], dev_i), (s.panels[1], dev_j)] {
+                let o = &mut listed_max[pid];
+                o.divergence = o.divergence.max(div);
+                o.deviation = o.deviation.max(d);
+                if !s.sharp {
+                    o.kink = o.kink.max(kink);
+                }
+            }
             let (limit, div_tol, dev_tol) = (problem.kink_limit(e, at(k)), problem.divergence_limit_mm(e, at(k)), problem.deviation_limit_mm(e, at(k)));
             out.max_divergence_mm = out.max_divergence_mm.max(div);
             out.max_deviation_mm = out.max_deviation_mm.max(dev);
@@ -222,9 +263,15 @@ pub fn check(problem: &Problem, report: &Report) -> CheckOutcome {
             }
             let dev = problem.surface.distance(p) / mm;
             out.max_deviation_mm = out.max_deviation_mm.max(dev);
+            listed_max[i].deviation = listed_max[i].deviation.max(dev);
             if dev > dev_tol + tiny {
                 out.violations += 1;
             }
+        }
+    }
+    for (i, o) in listed_max.iter().enumerate() {
+        for p in panel_disagreements(problem, report, i, o) {
+            bad(p);
         }
     }
     // Cost.

@@ -5,6 +5,7 @@
 use glam::DVec3;
 use crate::math as m;
 
+use crate::geom::sampling::normal_on_side;
 use crate::geom::SharpSource;
 use crate::molds::MoldType;
 use crate::problem::Problem;
@@ -65,6 +66,41 @@ pub fn angle_deg(a: DVec3, b: DVec3) -> f64 {
     m::atan2(a.cross(b).length(), a.dot(b)).to_degrees()
 }
 
+/// Closest point of seam `e`'s curve point `c` on panel `i` and the panel's normal there. For a
+/// custom panel (SPEC section 2) that is the closest point of c on F *within the panel's
+/// segment*, with F's normal on the segment's side: F's closest point may lie past the seam,
+/// inside the neighbour's triangles (on a coarse F whose edges are the seams, by up to a tenth
+/// of the curve network's displacement), where its normal would be the neighbour's.
+pub fn seam_project(problem: &Problem, sol: &Paneling, i: usize, e: usize, c: DVec3) -> (DVec3, DVec3) {
+    if sol.panel_kind(i) != MoldType::Custom {
+        return sol.project(problem, i, c);
+    }
+    custom_seam_point(problem, sol.panels[i].segment, e, c)
+}
+
+/// The closest point of `c` on F on segment `f`'s side of seam `e` — the side of the plane
+/// through the seam's chord along F's normal where the segment's centre lies — and F's normal
+/// there seen from the segment. Where F's closest point is past that plane, the point is moved
+/// back onto the plane and onto F (a few fixed-point steps; each lands closer, by the square
+/// of the angle between F and the plane's normal).
+pub fn custom_seam_point(problem: &Problem, f: usize, e: usize, c: DVec3) -> (DVec3, DVec3) {
+    let surface = &problem.surface;
+    let centre = problem.segments[f].fan.centre;
+    let h = surface.closest(c);
+    let [a, b] = problem.layout.edges[e].vertices.map(|v| problem.layout.vertices[v as usize]);
+    let m = (b - a).cross(h.normal).normalize_or_zero();
+    let m = if m.dot(centre - a) < 0.0 { -m } else { m };
+    let mut p = h.point;
+    for _ in 0..6 {
+        let past = m.dot(p - a);
+        if past >= 0.0 || m == DVec3::ZERO {
+            break;
+        }
+        p = surface.closest(p - m * past).point;
+    }
+    (p, normal_on_side(surface, p, centre))
+}
+
 /// Rounding allowance of every threshold comparison (mm or degrees).
 const TINY: f64 = 1e-9;
 
@@ -89,8 +125,8 @@ impl SampleMeasure {
     fn new(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> Self {
         let mm = problem.mm();
         let c = sol.curve_point(problem, e, k);
-        let (pi, ni) = sol.project(problem, fi, c);
-        let (pj, nj) = sol.project(problem, fj, c);
+        let (pi, ni) = seam_project(problem, sol, fi, e, c);
+        let (pj, nj) = seam_project(problem, sol, fj, e, c);
         let kink = angle_deg(ni, nj);
         let kink_limit = problem.kink_limit(e, k);
         let dev = [c, pi, pj].map(|x| problem.surface.distance(x) / mm);
@@ -152,8 +188,8 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
 fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> bool {
     let mm = problem.mm();
     let c = sol.curve_point(problem, e, k);
-    let (pi, ni) = sol.project(problem, fi, c);
-    let (pj, nj) = sol.project(problem, fj, c);
+    let (pi, ni) = seam_project(problem, sol, fi, e, c);
+    let (pj, nj) = seam_project(problem, sol, fj, e, c);
     if (pi - pj).length() / mm > problem.divergence_limit_mm(e, k) + TINY {
         return true;
     }

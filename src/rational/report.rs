@@ -17,7 +17,7 @@ use super::lm::optimize_pq;
 use super::{PqOptions, PqResult};
 use crate::clock::Stopwatch;
 use crate::geom::layout::polygon_area_vector;
-use crate::io::error::Error;
+use crate::io::error::{Error, ErrorKind, InputError};
 use crate::io::project::Project;
 use crate::molds::{MoldType, Motion, Shape};
 use crate::problem::Problem;
@@ -121,26 +121,73 @@ pub fn pq_solution(project: &Project, conical: bool) -> Result<(Solution, PqResu
 
 /// [`pq_solution`] with explicit options.
 pub fn pq_solution_with(project: &Project, opts: &PqOptions) -> Result<(Solution, PqResult), Error> {
-    solve_rational(project, opts, Stopwatch::start(), BTreeMap::new())
-}
-
-fn solve_rational(project: &Project, opts: &PqOptions, clock: Stopwatch, mut seconds: BTreeMap<String, f64>) -> Result<(Solution, PqResult), Error> {
+    let clock = Stopwatch::start();
+    let mut seconds = BTreeMap::new();
     let t = Stopwatch::start();
     let problem = Problem::from_project(project)?;
     seconds.insert("load".into(), t.seconds());
     let t = Stopwatch::start();
-    let mut res = optimize_pq(&problem, opts)?;
+    let res = optimize_pq(&problem, opts)?;
     seconds.insert("optimize".into(), t.seconds());
+    report_rational(project, res, opts, if opts.conical { "pq --conical" } else { "pq" }, clock, seconds)
+}
+
+/// The report of an optimised mesh `res` of `project`'s layout. The optimisation may have
+/// moved vertices farther from F than the deviation margin (planarity and the margin cannot
+/// always both hold): the problem of the moved mesh is built without the input's vertex test
+/// ([`Problem::from_moved_layout`]), the report measures the deviation (`valid: false` where it
+/// is over the margin) and a message says what the method reached. Fails, naming `method`, only
+/// where no report can be made.
+fn report_rational(project: &Project, mut res: PqResult, opts: &PqOptions, method: &str, clock: Stopwatch, mut seconds: BTreeMap<String, f64>) -> Result<(Solution, PqResult), Error> {
     let t = Stopwatch::start();
     let rp = rationalised_project(project, &res.vertices);
-    let problem = Problem::from_project(&rp)?;
+    let problem = Problem::from_moved_layout(&rp).map_err(|e| method_error(method, &e))?;
     *seconds.entry("load".into()).or_insert(0.0) += t.seconds();
     let t = Stopwatch::start();
     let paneling = planar_paneling(&problem);
     let mut sol = finish(&problem, &paneling, &mut seconds, clock);
     sol.report.seconds.insert("verify".into(), t.seconds());
+    if let Some(m) = reached_message(method, &res, opts, &sol, &problem) {
+        sol.report.messages.push(m);
+    }
     res.project = Some(rp);
     Ok((sol, res))
+}
+
+/// An error of a rationalisation's own mesh (not of the user's input), naming the method.
+fn method_error(method: &str, e: &Error) -> Error {
+    let reason = match e {
+        Error::Input(i) => i.message.clone(),
+        other => other.to_string(),
+    };
+    Error::Input(InputError::file(format!("baseline --method {method}"), ErrorKind::Degenerate,
+        format!("no report of the optimised mesh can be made: {reason}")))
+}
+
+/// Where the optimised mesh is not planar to its target or leaves the deviation margin: what
+/// it reached, as a report message.
+fn reached_message(method: &str, res: &PqResult, opts: &PqOptions, sol: &Solution, problem: &Problem) -> Option<String> {
+    let r = &sol.report;
+    let margin = problem.thresholds.deviation_mm;
+    // The planarity target with the rounding of a converged mesh (the optimisation stops at
+    // its tolerance, a mesh that is planar to rounding stays far under 100 times it).
+    let planar = res.planarity_rel_max <= opts.planarity_tol.max(1e-12) * 100.0;
+    let near = r.summary.max_deviation_mm <= margin * (1.0 + 1e-9);
+    let conical = !opts.conical || res.conical_max <= opts.conical_tol.max(1e-12) * 100.0;
+    if planar && near && conical {
+        return None;
+    }
+    let mm = problem.mm();
+    let what = if opts.conical { "planarity, the conical condition and the deviation margin cannot all" } else { "planarity and the deviation margin cannot both" };
+    Some(format!(
+        "{method}: {what} hold on this layout; the rationalisation reached a planarity of {:.1e} of the quad size (target {:.0e}){}, moved vertices by up to {:.1} mm, and its panels lie up to {:.1} mm from the surface (margin {margin} mm){}",
+        res.planarity_rel_max,
+        opts.planarity_tol,
+        if opts.conical { format!(", a conical residual of {:.1e} rad", res.conical_max) } else { String::new() },
+        res.max_move / mm,
+        r.summary.max_deviation_mm,
+        if r.valid { String::new() } else { format!(": {} sample(s) over the margin, so the paneling is not valid", r.summary.violations) },
+    ))
 }
 
 /// Developable strips (Pottmann et al. 2008): the layout is first optimised to a PQ mesh, that
@@ -166,11 +213,17 @@ pub fn strips_solution_with(project: &Project, k: usize, family: Option<u8>, opt
     let (refined, strips) = super::strips::refine(&rationalised_project(project, &coarse.vertices), k, family, false)?;
     seconds.insert("refine".into(), t.seconds());
     let fine = PqOptions { fair_absolute: true, ..opts.clone() };
-    let (sol, mut res) = solve_rational(&refined, &fine, clock, seconds)?;
+    let t = Stopwatch::start();
+    // The refined mesh is the coarse optimisation's, which may have left the margin.
+    let problem = Problem::from_moved_layout(&refined).map_err(|e| method_error("strips", &e))?;
+    seconds.insert("load".into(), t.seconds());
+    let t = Stopwatch::start();
+    let mut res = optimize_pq(&problem, &fine).map_err(|e| method_error("strips", &e))?;
+    seconds.insert("optimize".into(), t.seconds());
     res.strips = strips;
     res.iterations += coarse.iterations;
     res.max_move = res.max_move.max(coarse.max_move);
-    Ok((sol, res))
+    report_rational(&refined, res, &fine, "strips", clock, seconds)
 }
 
 /// The largest kink (degrees) between panels of the same strip, and across strips.

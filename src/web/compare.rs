@@ -40,6 +40,9 @@ pub struct Row {
     pub iterations: Option<usize>,
     pub seconds: f64,
     pub error: Option<String>,
+    /// The report's messages (e.g. what a rationalisation reached where planarity and the
+    /// deviation margin cannot both hold), shown under the row.
+    pub messages: Vec<String>,
 }
 
 /// The label shown for a method.
@@ -80,6 +83,7 @@ pub fn row(method: &str, r: &Report, pq: Option<&PqResult>) -> Row {
         iterations: pq.map(|p| p.iterations),
         seconds: r.seconds.get("total").copied().unwrap_or(0.0),
         error: None,
+        messages: r.messages.clone(),
     }
 }
 
@@ -89,6 +93,7 @@ pub fn failed(method: &str, message: String) -> Row {
         method: method.into(), label: label(method), total_cost: 0.0, all_custom_cost: 0.0, molds: 0, panels: 0,
         panels_by_type: BTreeMap::new(), max_divergence_mm: 0.0, max_kink_deg: 0.0, max_deviation_mm: 0.0,
         valid: false, violations: 0, planarity_mm: None, iterations: None, seconds: 0.0, error: Some(message),
+        messages: Vec::new(),
     }
 }
 

@@ -1,7 +1,8 @@
 // The Compare panel (issue 9): the solver's paneling of the loaded model next to its
 // planar-quad, conical planar-quad and developable-strips rationalisations, computed in the
 // worker; the table's rows and numbers; a layout that is not all quads; the table survives a
-// reload. On the small cylinder patch of helpers.mjs (4 × 3 quads: a cylinder with a conjugate
+// reload; a jittered layout over a wave, where the rationalisations cannot keep to the deviation
+// margin and their rows say what they reached. On the small cylinder patch of helpers.mjs (4 × 3 quads: a cylinder with a conjugate
 // layout, so the planar-quad mesh is exact).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -11,6 +12,31 @@ const srv = await serve('/app/');
 after(() => srv.close());
 
 const num = (s) => Number(String(s).trim());
+
+/// A wave z = 0.6 sin(0.9 x) cos(0.7 y) over 6 × 4 m (a fine triangle surface) and a quad
+/// layout of one-metre cells whose interior vertices are moved up to ±15% of a cell, every
+/// vertex on the wave. OBJ text of both.
+function jitteredWave(n = 6, m = 4, sub = 8) {
+  const z = (x, y) => 0.6 * Math.sin(0.9 * x) * Math.cos(0.7 * y);
+  const grid = (gn, gm, at) => {
+    const v = [], f = [];
+    for (let j = 0; j <= gm; j++) for (let i = 0; i <= gn; i++) v.push(`v ${at(i, j).map((x) => x.toFixed(9)).join(' ')}`);
+    const id = (i, j) => j * (gn + 1) + i + 1;
+    return { v, id };
+  };
+  const s = grid(n * sub, m * sub, (i, j) => [i / sub, j / sub, z(i / sub, j / sub)]);
+  const sf = [];
+  for (let j = 0; j < m * sub; j++) for (let i = 0; i < n * sub; i++) sf.push(`f ${s.id(i, j)} ${s.id(i + 1, j)} ${s.id(i + 1, j + 1)}`, `f ${s.id(i, j)} ${s.id(i + 1, j + 1)} ${s.id(i, j + 1)}`);
+  const jitter = (i, j, k) => 0.15 * Math.sin(12.9898 * i + 78.233 * j + 37.719 * k);
+  const l = grid(n, m, (i, j) => {
+    const inner = i > 0 && j > 0 && i < n && j < m;
+    const [x, y] = inner ? [i + jitter(i, j, 0), j + jitter(i, j, 1)] : [i, j];
+    return [x, y, z(x, y)];
+  });
+  const lf = [];
+  for (let j = 0; j < m; j++) for (let i = 0; i < n; i++) lf.push(`f ${l.id(i, j)} ${l.id(i + 1, j)} ${l.id(i + 1, j + 1)} ${l.id(i, j + 1)}`);
+  return { surface: `${s.v.join('\n')}\n${sf.join('\n')}\n`, layout: `${l.v.join('\n')}\n${lf.join('\n')}\n` };
+}
 
 for (const backend of BACKENDS) {
   describe(`compare on ${backend}`, () => {
@@ -91,6 +117,38 @@ for (const backend of BACKENDS) {
       const failed = await page.$$eval('#compare-table tr.failed', (t) => t.map((tr) => tr.textContent));
       assert.equal(failed.length, 3);
       for (const t of failed) assert.match(t, /quad layout/);
+      await context.close();
+    });
+    test('on a jittered layout over a wave the rationalisations report what they reached, in their rows', async () => {
+      const { page, context, log } = await openPage(browser, srv, backend, 'example=none&fresh');
+      await waitState(page, 'idle,done');
+      const { surface, layout } = jitteredWave();
+      const rows = await page.evaluate(async ({ s, l }) => {
+        await window.paneling.loadFiles([new File([s], 'wave.obj'), new File([l], 'jittered.obj')], { surface: 'wave.obj' });
+        await window.paneling.solve({});
+        return window.paneling.compare();
+      }, { s: surface, l: layout });
+      assert.deepEqual(rows.map((r) => r.method), ['solver', 'pq', 'pq-conical', 'strips']);
+      const names = { pq: 'pq', 'pq-conical': 'pq --conical', strips: 'strips' };
+      for (const r of rows.slice(1)) {
+        // A report, not an error about the user's layout (which lies on the wave).
+        assert.equal(r.error, null, `${r.method}: ${r.error}`);
+        assert.equal(r.valid, false, `${r.method} leaves the margin`);
+        assert.ok(r.max_deviation_mm > 50, `${r.method}: deviation ${r.max_deviation_mm}`);
+        const reason = r.messages.find((m) => m.startsWith(`${names[r.method]}: `));
+        assert.ok(reason, `${r.method}: ${JSON.stringify(r.messages)}`);
+        assert.match(reason, /cannot (both|all) hold on this layout; the rationalisation reached a planarity of .* panels lie up to [0-9.]+ mm from the surface \(margin 50 mm\)/);
+        assert.ok(!reason.includes('layout: vertex'), reason);
+        // The row shows it, visibly, under the row's numbers.
+        const shown = await page.$$eval(`#compare-table tr.reason[data-method="${r.method}"]`, (trs) => trs.map((tr) => {
+          const b = tr.getBoundingClientRect();
+          return { text: tr.textContent, h: b.height, w: b.width };
+        }));
+        assert.ok(shown.some((t) => t.text === reason && t.h > 0 && t.w > 0), `${r.method}: ${JSON.stringify(shown)}`);
+        assert.equal(await page.$eval(`#compare-table tr[data-method="${r.method}"]:not(.sub) td[data-key="valid"]`, (td) => td.textContent), 'no');
+      }
+      await page.locator('#compare-table').screenshot({ path: `${ARTIFACTS}/${backend}-compare-wave.png` });
+      assert.deepEqual(log.errors, []);
       await context.close();
     });
   });
