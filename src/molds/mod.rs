@@ -85,7 +85,7 @@ pub use fit::{fit_local, fit_local_in_frame, fit_local_with_stall};
 pub use frame::{analyze, analyze_points, LocalFrame, Sym};
 pub use motion::Motion;
 pub use register::{register, register_in_frame, register_within_from};
-pub use shared::refit_shared;
+pub use shared::{refit_shared, refit_shared_fine};
 pub use signature::{
     aligned_start, local_coeffs, nearest_sym, panel_frame, quick_reject, reach_distance, samples_signature,
     scale_coeffs, signature, signature_and_frame, signature_distance,

@@ -44,7 +44,26 @@ pub fn refit_shared(
     if segs.is_empty() || segs.len() != motions.len() || !shape.is_valid() {
         return None;
     }
-    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions)), custom => None)
+    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, None)), custom => None)
+}
+
+/// Most cost passes of [`refit_shared_fine`].
+const FINE_EVAL: usize = 120;
+
+/// [`refit_shared`] run to convergence (a gain under 1e-9 of the cost, or [`FINE_EVAL`] passes)
+/// instead of stopping at the first small gain: for a union of molds of one family, whose
+/// shape must come out as the surface's own (exact data sit in a long valley — a paraboloid
+/// patch far from its apex — where the stops at 1–3% leave the shape visibly off).
+#[allow(clippy::type_complexity)]
+pub fn refit_shared_fine(
+    shape: &Shape,
+    segs: &[Samples],
+    motions: &[Motion],
+) -> Option<(Shape, Vec<Motion>, Vec<f64>, Vec<f64>)> {
+    if segs.is_empty() || segs.len() != motions.len() || !shape.is_valid() {
+        return None;
+    }
+    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, Some((1e-9, FINE_EVAL)))), custom => None)
 }
 
 fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) -> (Vec<Normal<NFIT>>, f64) {
@@ -54,15 +73,15 @@ fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) 
     (nes, cost)
 }
 
-fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion]) -> (Shape, Vec<Motion>, Vec<f64>, Vec<f64>) {
+fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f64, usize)>) -> (Shape, Vec<Motion>, Vec<f64>, Vec<f64>) {
     let np = K::NP;
     let centres: Vec<DVec3> = segs.iter().map(|s| centre_and_size(s).0).collect();
     let (mut k, mut ms) = (k0, motions.to_vec());
     let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
     let mut lambda = 1e-4;
     let mut evals = 1;
-    let min_gain = if segs.len() > SMALL_GROUP { MIN_GAIN } else { SMALL_GAIN };
-    while evals < MAX_EVAL && cost > 1e-300 {
+    let (min_gain, max_eval) = fine.unwrap_or((if segs.len() > SMALL_GROUP { MIN_GAIN } else { SMALL_GAIN }, MAX_EVAL));
+    while evals < max_eval && cost > 1e-300 {
         // Schur complement onto the shape block.
         let mut sm = [[0.0; MAX_PARAMS]; MAX_PARAMS];
         let mut rhs = [0.0; MAX_PARAMS];

@@ -3,7 +3,7 @@
 //! group it serves fits more segments), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -293,9 +293,21 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
     Ok(cands)
 }
 
+/// Added to every mold's cost in the discrete step: over the step's rounding allowance (1e-9),
+/// under any real cost difference.
+const TIE_PER_MOLD: f64 = 1e-6;
+
 fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment {
     let name = |c: &Candidate| prep.types[c.type_index].name();
-    let mold_cost: Vec<f64> = cands.iter().map(|c| problem.costs.mold(name(c))).collect();
+    // At equal cost, fewer molds (a tie such as a cone's rows as cylinders, 47.0 either way on
+    // an exact cone under glass, goes to the one mold), then the mold that fits its panels
+    // better (lower mean badness): a refit to the surface's own shape wins over its
+    // approximation. The reported cost is the table's.
+    let tie = |c: &Candidate| {
+        let covered: Vec<f64> = c.covers.iter().map(|x| x.2).filter(|b| *b <= 1.0).collect();
+        TIE_PER_MOLD * (1.0 + covered.iter().sum::<f64>() / covered.len().max(1) as f64)
+    };
+    let mold_cost: Vec<f64> = cands.iter().map(|c| problem.costs.mold(name(c)) + tie(c)).collect();
     let panel_cost: Vec<f64> = cands.iter().map(|c| problem.costs.panel(name(c))).collect();
     let covers: Vec<Vec<(usize, Motion)>> = cands.iter().map(|c| c.covers.iter().map(|(s, m, _)| (*s, *m)).collect()).collect();
     let custom = problem.costs.own_mold("custom");
@@ -330,13 +342,16 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
             trials.push(vec![a, b]);
         }
     }
+    // (start candidate, its group, refit to convergence)
+    let mut jobs: Vec<(usize, Vec<(usize, Motion)>, bool)> =
+        trials.iter().map(|t| (t[0], t.iter().flat_map(|&c| groups[c].iter().copied()).collect(), false)).collect();
+    jobs.extend(family_unions(problem, prep, cands, &groups, &open));
     let mut added = Vec::new();
-    for trial in trials {
-        let c = trial[0];
-        let group: Vec<(usize, Motion)> = trial.iter().flat_map(|&t| groups[t].iter().copied()).collect();
+    for (c, group, fine) in jobs {
         let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
         let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
-        let Some((shape, new_motions, _, _)) = refit_shared(&cands[c].shape, &segs, &motions) else { continue };
+        let refit = if fine { refit_shared_fine(&cands[c].shape, &segs, &motions) } else { refit_shared(&cands[c].shape, &segs, &motions) };
+        let Some((shape, new_motions, _, _)) = refit else { continue };
         if !shape.is_valid() || shape == cands[c].shape {
             continue;
         }
@@ -361,6 +376,50 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         }
     }
     added
+}
+
+/// Unions of at most this many panels are refitted as one family mold ([`family_unions`]).
+const FAMILY_MAX_PANELS: usize = 120;
+
+/// Whether a mold of type `member` belongs to the family of type `head`: its own type, and for a
+/// cone also the cylinder (a cone's limit as the apex recedes).
+fn in_family(head: MoldType, member: MoldType) -> bool {
+    head == member || (head == MoldType::Cone && member == MoldType::Cylinder)
+}
+
+/// For each non-plane type with open molds: the union of the panels of all open molds of its
+/// family (2 to [`FAMILY_MAX_PANELS`] panels; one mold's alone too), to be refitted from the
+/// type's largest mold to convergence. Exact single-mold surfaces otherwise keep molds that
+/// differ by a fraction of a degree, or a cone's flattest rows as a cylinder: each
+/// group's own refit and the pairwise merges stop in a neighbour of the truth that covers
+/// them (a paraboloid patch far from its apex: curvatures 10% off), while the union's refit
+/// finds the one shape that covers all. Panels of another type of
+/// the family start from their segment's own fit of the head type (else a cold registration).
+fn family_unions(problem: &Problem, prep: &Prepared, cands: &[Candidate], groups: &[Vec<(usize, Motion)>], open: &[usize]) -> Vec<(usize, Vec<(usize, Motion)>, bool)> {
+    let mut out = Vec::new();
+    for (ti, &head) in prep.types.iter().enumerate() {
+        if head == MoldType::Plane {
+            continue;
+        }
+        let members: Vec<usize> = open.iter().copied().filter(|&c| in_family(head, prep.types[cands[c].type_index])).collect();
+        let panels: usize = members.iter().map(|&c| groups[c].len()).sum();
+        let Some(&start) = members.iter().filter(|&&c| cands[c].type_index == ti).max_by_key(|&&c| (groups[c].len(), std::cmp::Reverse(c))) else { continue };
+        if panels < 2 || panels > FAMILY_MAX_PANELS {
+            continue;
+        }
+        let mut group = Vec::with_capacity(panels);
+        for &c in &members {
+            for &(s, m) in &groups[c] {
+                if cands[c].type_index == ti {
+                    group.push((s, m));
+                } else if let Some(fit) = register(&cands[start].shape, &samples(problem, s), prep.fits[s].fits[ti].as_ref().map(|f| &f.motion)) {
+                    group.push((s, fit.motion));
+                }
+            }
+        }
+        out.push((start, group, true));
+    }
+    out
 }
 
 /// Turns an assignment into a paneling: one mold per open candidate, custom for the rest.
