@@ -65,6 +65,15 @@ fn exact_cone_trapezoids_over_80_degrees_give_one_25_degree_cone() {
     let f = cone_map(25f64.to_radians(), 6.0, 16.0, 80f64.to_radians());
     let p = tilt(analytic::grid_project(&f, 10, 3, 8), 35.0);
     one_mold("cone", &p, "cone", &[("half_angle_deg", 25.0)]);
+    // Under glass itself: at most what the one 25° cone costs (2 + 30 × 1.5), every mold of
+    // the cone family the true 25° cone or a cylinder.
+    let mut g = p.clone();
+    g.types = ["plane", "cylinder", "cone", "paraboloid", "torus", "cubic"].iter().map(|s| s.to_string()).collect();
+    let r = solve(&g, &Options { method: Method::Solve }, &mut NoProgress).expect("solve").report;
+    assert!(r.valid && r.total_cost <= 47.0 + 1e-9, "glass: cost {} {:?}", r.total_cost, r.summary.molds_by_type);
+    for m in r.molds.iter().filter(|m| m.kind == "cone") {
+        assert!((m.params["half_angle_deg"] - 25.0).abs() <= 25e-3, "glass: {:?}", m.params);
+    }
 }
 
 #[test]

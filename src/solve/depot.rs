@@ -1,6 +1,7 @@
 //! The mold depot search: candidates from local fits, coverage by registration, the discrete
 //! cover, and rounds of shared refits that add merged candidates (a mold refitted over the
-//! group it serves fits more segments), then the final paneling.
+//! group it serves fits more segments; a family's molds refitted as one over all their panels,
+//! so an exact single-mold surface gets its one mold), then the final paneling.
 
 use crate::io::error::Error;
 use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
@@ -293,21 +294,9 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
     Ok(cands)
 }
 
-/// Added to every mold's cost in the discrete step: over the step's rounding allowance (1e-9),
-/// under any real cost difference.
-const TIE_PER_MOLD: f64 = 1e-6;
-
 fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment {
     let name = |c: &Candidate| prep.types[c.type_index].name();
-    // At equal cost, fewer molds (a tie such as a cone's rows as cylinders, 47.0 either way on
-    // an exact cone under glass, goes to the one mold), then the mold that fits its panels
-    // better (lower mean badness): a refit to the surface's own shape wins over its
-    // approximation. The reported cost is the table's.
-    let tie = |c: &Candidate| {
-        let covered: Vec<f64> = c.covers.iter().map(|x| x.2).filter(|b| *b <= 1.0).collect();
-        TIE_PER_MOLD * (1.0 + covered.iter().sum::<f64>() / covered.len().max(1) as f64)
-    };
-    let mold_cost: Vec<f64> = cands.iter().map(|c| problem.costs.mold(name(c)) + tie(c)).collect();
+    let mold_cost: Vec<f64> = cands.iter().map(|c| problem.costs.mold(name(c))).collect();
     let panel_cost: Vec<f64> = cands.iter().map(|c| problem.costs.panel(name(c))).collect();
     let covers: Vec<Vec<(usize, Motion)>> = cands.iter().map(|c| c.covers.iter().map(|(s, m, _)| (*s, *m)).collect()).collect();
     let custom = problem.costs.own_mold("custom");
@@ -345,7 +334,9 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
     // (start candidate, its group, refit to convergence)
     let mut jobs: Vec<(usize, Vec<(usize, Motion)>, bool)> =
         trials.iter().map(|t| (t[0], t.iter().flat_map(|&c| groups[c].iter().copied()).collect(), false)).collect();
-    jobs.extend(family_unions(problem, prep, cands, &groups, &open));
+    if problem.layout.faces.len() <= FAMILY_MAX_SEGMENTS {
+        jobs.extend(family_unions(problem, prep, cands, &groups, &open));
+    }
     let mut added = Vec::new();
     for (c, group, fine) in jobs {
         let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
@@ -380,6 +371,13 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
 
 /// Unions of at most this many panels are refitted as one family mold ([`family_unions`]).
 const FAMILY_MAX_PANELS: usize = 120;
+
+/// Family unions are tried on layouts of at most this many segments: an exact single-mold
+/// surface of a few dozen panels needs them, while on the built-in datasets (400–1261
+/// segments) the extra candidates moved the greedy cover to a different optimum, better or
+/// worse (`library`: glass 2562.4 → 2554.2, metal 1930.1 → 1937.4, `cargo run --example
+/// tables library`), for no gain overall.
+const FAMILY_MAX_SEGMENTS: usize = 200;
 
 /// Whether a mold of type `member` belongs to the family of type `head`: its own type, and for a
 /// cone also the cylinder (a cone's limit as the apex recedes).
