@@ -1,9 +1,10 @@
 //! The mold depot search: candidates from local fits, coverage by registration, the discrete
 //! cover, and rounds of shared refits that add merged candidates (a mold refitted over the
-//! group it serves fits more segments), then the final paneling.
+//! group it serves fits more segments; a family's molds refitted as one over all their panels,
+//! so an exact single-mold surface gets its one mold), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -330,13 +331,18 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
             trials.push(vec![a, b]);
         }
     }
+    // (start candidate, its group, refit to convergence)
+    let mut jobs: Vec<(usize, Vec<(usize, Motion)>, bool)> =
+        trials.iter().map(|t| (t[0], t.iter().flat_map(|&c| groups[c].iter().copied()).collect(), false)).collect();
+    if problem.layout.faces.len() <= FAMILY_MAX_SEGMENTS {
+        jobs.extend(family_unions(problem, prep, cands, &groups, &open));
+    }
     let mut added = Vec::new();
-    for trial in trials {
-        let c = trial[0];
-        let group: Vec<(usize, Motion)> = trial.iter().flat_map(|&t| groups[t].iter().copied()).collect();
+    for (c, group, fine) in jobs {
         let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
         let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
-        let Some((shape, new_motions, _, _)) = refit_shared(&cands[c].shape, &segs, &motions) else { continue };
+        let refit = if fine { refit_shared_fine(&cands[c].shape, &segs, &motions) } else { refit_shared(&cands[c].shape, &segs, &motions) };
+        let Some((shape, new_motions, _, _)) = refit else { continue };
         if !shape.is_valid() || shape == cands[c].shape {
             continue;
         }
@@ -361,6 +367,57 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
         }
     }
     added
+}
+
+/// Unions of at most this many panels are refitted as one family mold ([`family_unions`]).
+const FAMILY_MAX_PANELS: usize = 120;
+
+/// Family unions are tried on layouts of at most this many segments: an exact single-mold
+/// surface of a few dozen panels needs them, while on the built-in datasets (400–1261
+/// segments) the extra candidates moved the greedy cover to a different optimum, better or
+/// worse (`library`: glass 2562.4 → 2554.2, metal 1930.1 → 1937.4, `cargo run --example
+/// tables library`), for no gain overall.
+const FAMILY_MAX_SEGMENTS: usize = 200;
+
+/// Whether a mold of type `member` belongs to the family of type `head`: its own type, and for a
+/// cone also the cylinder (a cone's limit as the apex recedes).
+fn in_family(head: MoldType, member: MoldType) -> bool {
+    head == member || (head == MoldType::Cone && member == MoldType::Cylinder)
+}
+
+/// For each non-plane type with open molds: the union of the panels of all open molds of its
+/// family (2 to [`FAMILY_MAX_PANELS`] panels; one mold's alone too), to be refitted from the
+/// type's largest mold to convergence. Exact single-mold surfaces otherwise keep molds that
+/// differ by a fraction of a degree, or a cone's flattest rows as a cylinder: each
+/// group's own refit and the pairwise merges stop in a neighbour of the truth that covers
+/// them (a paraboloid patch far from its apex: curvatures 10% off), while the union's refit
+/// finds the one shape that covers all. Panels of another type of
+/// the family start from their segment's own fit of the head type (else a cold registration).
+fn family_unions(problem: &Problem, prep: &Prepared, cands: &[Candidate], groups: &[Vec<(usize, Motion)>], open: &[usize]) -> Vec<(usize, Vec<(usize, Motion)>, bool)> {
+    let mut out = Vec::new();
+    for (ti, &head) in prep.types.iter().enumerate() {
+        if head == MoldType::Plane {
+            continue;
+        }
+        let members: Vec<usize> = open.iter().copied().filter(|&c| in_family(head, prep.types[cands[c].type_index])).collect();
+        let panels: usize = members.iter().map(|&c| groups[c].len()).sum();
+        let Some(&start) = members.iter().filter(|&&c| cands[c].type_index == ti).max_by_key(|&&c| (groups[c].len(), std::cmp::Reverse(c))) else { continue };
+        if panels < 2 || panels > FAMILY_MAX_PANELS {
+            continue;
+        }
+        let mut group = Vec::with_capacity(panels);
+        for &c in &members {
+            for &(s, m) in &groups[c] {
+                if cands[c].type_index == ti {
+                    group.push((s, m));
+                } else if let Some(fit) = register(&cands[start].shape, &samples(problem, s), prep.fits[s].fits[ti].as_ref().map(|f| &f.motion)) {
+                    group.push((s, fit.motion));
+                }
+            }
+        }
+        out.push((start, group, true));
+    }
+    out
 }
 
 /// Turns an assignment into a paneling: one mold per open candidate, custom for the rest.
