@@ -1,4 +1,4 @@
-// Issue 18's page benchmark: the frontier of an example (default `library`) on SPEC section 8's
+// The page's frontier benchmark: the frontier of an example (default `library`) on SPEC section 8's
 // grid (kink 0.5, 1, 2, 4 × divergence 3, 10: 8 points) computed in the page's workers, with
 // one worker (`?workers=1`) and with one per core, in rounds that alternate the two so both see
 // the same machine load; prints every run and the medians side by side as `# ` lines.

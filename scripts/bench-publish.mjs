@@ -1,4 +1,4 @@
-// The published demo's budgets (issue 19): the zipped size of a site and the time from
+// The published demo's budgets: the zipped size of a site and the time from
 // navigation start to the first frame drawn with its paneling (`metrics().firstPaneling`) in
 // headless Chromium, over N fresh loads (a new browser context each: no cache), served under a
 // sub-path; checks that no load ran the solver and none sent a request off the origin. Prints

@@ -10,7 +10,7 @@ LOG=test-artifacts/logs
 mkdir -p "$LOG"
 fail_stage=""
 
-# Issue 8's figure: five fresh loads per backend, median (about a minute in all; set
+# The first-paneling figure: five fresh loads per backend, median (about a minute in all; set
 # PANELING_FIRST_RUNS=1 for a quicker run). The stress test (10 000 panels, one backend) adds
 # about 3.5 minutes; PANELING_STRESS_PANELS picks another size.
 export PANELING_FIRST_RUNS="${PANELING_FIRST_RUNS:-5}"

@@ -1,4 +1,4 @@
-//! Planar-quad meshes, conical meshes and developable strips (issue 9): known answers on exact
+//! Planar-quad meshes, conical meshes and developable strips: known answers on exact
 //! surfaces, planarity and the conical condition after optimisation, reports that check.
 
 use glam::DVec3;

@@ -1,4 +1,4 @@
-// The side-by-side comparison (issue 9, the seed's Fig. 3 on the loaded model): the solver's
+// The side-by-side comparison (the seed's Fig. 3 on the loaded model): the solver's
 // paneling next to the planar-quad mesh, the conical planar-quad mesh and developable strips,
 // computed in the solver worker (`compare` message) and shown in #compare-table.
 import { TYPE_ORDER } from './colors.js';

@@ -1,4 +1,4 @@
-//! The page's side-by-side comparison (the seed's Fig. 3 on the loaded model, issue 9): the
+//! The page's side-by-side comparison (the seed's Fig. 3 on the loaded model): the
 //! solver's paneling next to the planar-quad mesh, the conical planar-quad mesh and developable
 //! strips of [`crate::rational`] — the same computations as `paneling baseline --method pq
 //! [--conical]` and `--method strips --refine 2` — one table row each.

@@ -188,7 +188,7 @@ impl Session {
         Ok(out)
     }
 
-    /// The side-by-side comparison of issue 9 on the loaded input (with `options`): the
+    /// The side-by-side comparison on the loaded input (with `options`): the
     /// solver's paneling (the last solve when it was of the same input and options) and the
     /// planar-quad, conical planar-quad and strips rationalisations ([`compare`]). `methods`
     /// is a JSON list of names (`solver`, `pq`, `pq-conical`, `strips`; empty: all).

@@ -1,4 +1,4 @@
-// The Compare panel (issue 9): the solver's paneling of the loaded model next to its
+// The Compare panel: the solver's paneling of the loaded model next to its
 // planar-quad, conical planar-quad and developable-strips rationalisations, computed in the
 // worker; the table's rows and numbers; a layout that is not all quads; the table survives a
 // reload; a jittered layout over a wave, where the rationalisations cannot keep to the deviation

@@ -83,7 +83,7 @@ for (const backend of BACKENDS) {
 
         if (name === EXAMPLES[0]) {
           // A kink slider change re-solves warm (the worker keeps the fits and registrations):
-          // the time issue 7 sets a target for (≤ 1 s on facade).
+          // its target is ≤ 1 s on facade.
           const w = await observedSolve(page, { kink_deg: 1.5 });
           const warmMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
           const warmSec = await page.evaluate(() => window.paneling.report().seconds);

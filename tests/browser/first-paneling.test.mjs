@@ -1,4 +1,4 @@
-// Time to the first paneling on screen for the facade example (issue 8): from navigation start
+// Time to the first paneling on screen for the facade example: from navigation start
 // to the first frame drawn with a solution (the page's own boot: wasm start-up, renderer, worker,
 // load, solve, render), median of PANELING_FIRST_RUNS (5) fresh page loads, per backend. The
 // measurement is scripts/first-paneling.mjs (also runnable alone); every time is printed.

@@ -1,4 +1,4 @@
-// No lost work (issue 6, item 5), beyond app.test.mjs (cancel mid-solve; a panic is shown; a
+// No lost work, beyond app.test.mjs (cancel mid-solve; a panic is shown; a
 // reload restores the session saved 600 ms earlier): a worker crash — a Rust panic, or a trap
 // without one as running out of memory gives — keeps the loaded model and the last result and
 // the next solve works; the session is stored by the time solve() resolves (a reload right

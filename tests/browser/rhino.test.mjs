@@ -1,4 +1,4 @@
-// Rhino files in the page (SPEC section 10, issue 21), on both backends: a `.3dm` written here
+// Rhino files in the page (SPEC section 10), on both backends: a `.3dm` written here
 // with rhino3dm (a NURBS quarter cylinder, r = 5 m, with a 3 × 3 layout of closed polylines)
 // dropped on the file input loads, says what chord error its meshing reached, solves to one
 // cylinder mold of the true radius and draws green cylinder panels; rhino3dm is fetched only

@@ -1,4 +1,4 @@
-// Issue 6's stress item in the browser: the page solves a generated layout of
+// The stress test in the browser: the page solves a generated layout of
 // PANELING_STRESS_PANELS (default 10 000) panels — `datasets::grid`, the layout of
 // examples/stress.rs and of `paneling bench`'s nN cases, the worker's built-in example `gridN` —
 // in its worker, on one backend (PANELING_STRESS_BACKEND, default webgl2), and checks that the

@@ -1,4 +1,4 @@
-// Determinism native = wasm (issue 6, item 3): the worker's wasm build from dist/ (the one the
+// Determinism native = wasm: the worker's wasm build from dist/ (the one the
 // page ships, wasm-opt included), loaded in Node with wasm-bindgen's initSync, solves the same
 // project with the same seed as the native CLI; the two reports must agree: same structure and
 // strings, every number within 1e-9 (in practice bit for bit: src/math.rs). The `seconds`

@@ -1,4 +1,4 @@
-// Rhino files in Node (SPEC section 10, issue 21): `.3dm` models written here with rhino3dm
+// Rhino files in Node (SPEC section 10): `.3dm` models written here with rhino3dm
 // itself (tests/node/rhino-fixtures.mjs) go through `npm run convert` (scripts/convert.mjs, the
 // page's www/rhino.js) to projects, are solved by the worker's wasm from dist/ (`npm run build`),
 // and the report comes back as a `.3dm` that rhino3dm reads: layers, object counts, user strings,
