@@ -3,7 +3,8 @@
 import { View } from './view.js';
 import { SolverWorker, counters } from './api.js';
 import * as ui from './ui.js';
-import { saveSession } from './store.js';
+import { makeAutosave } from './autosave.js';
+import { VIEW_TOOL_IDS, applyViewTools } from './view-tools.js';
 import { TYPE_ORDER } from './colors.js';
 import { makeExport, download } from './exports.js';
 import { makeFrontier, frontierCsv } from './frontier.js';
@@ -333,6 +334,7 @@ function uiSolve(options) {
 // ---------------------------------------------------------------- frontier
 
 const frontierPanel = makeFrontier({ app, $, params, setStatus, fail, isCancel, stopSolve, uiOptions, newWorker, showReply, autosave: (o) => autosave(o) });
+const { autosave, restore } = makeAutosave({ app, $, uiOptions, setControls, applyViewToggles, renderCompare, frontierPanel, show, setStatus });
 
 /// A slider move once a frontier exists: kink and divergence snap to its grid (within a tenth
 /// of the grid value) and show that point at once; off the grid, a warm solve.
@@ -365,77 +367,11 @@ const present = makePresent({ app, copyLink: () => links.copyLink() });
 const links = makeLinks({ app, early, present, showError, setStatus, setControls });
 const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
 
-// ---------------------------------------------------------------- autosave
-
-let saveTimer = 0;
-/// Saves the session to IndexedDB: at once with `now` (after a load, a solve, a comparison, on
-/// pagehide; the promise settles when it is stored), else debounced (view toggles). Never throws.
-function autosave({ now = false } = {}) {
-  clearTimeout(saveTimer);
-  const save = () => {
-    const v = app.view;
-    return saveSession({
-      version: 1,
-      input: app.worker.input,
-      inputSummary: app.inputSummary,
-      options: uiOptions(),
-      mode: $('color-mode').value, ghost: $('show-ghost').checked, seams: $('show-seams').checked, axes: $('show-axes').checked,
-      material: $('material').value, stripes: $('stripes').value, ground: $('show-ground').checked,
-      camera: v ? v.camera() : null,
-      result: app.shown ? {
-        // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
-        reportBytes: app.shown.reportBlob ? { blobOf: 'Uint8Array', blob: app.shown.reportBlob } : app.shown.reportBytes,
-        slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options, paneling: app.shown.paneling ?? null,
-      } : null,
-      compared: app.compared ?? null,
-      frontier: app.frontier ?? null,
-    }).catch((e) => console.warn('autosave failed', e));
-  };
-  if (now) return save();
-  saveTimer = setTimeout(save, 300);
-  return Promise.resolve();
-}
-
-async function restore(saved) {
-  app.worker.input = saved.input;
-  app.inputSummary = saved.inputSummary;
-  if (saved.inputSummary?.presets) for (const t of saved.inputSummary.presets) app.presets[t.name] = t;
-  $('input-info').textContent = `${saved.inputSummary?.message ?? 'restored'} (restored)`;
-  if (saved.input?.type === 'load-example') $('example').value = saved.input.name;
-  setControls(saved.options ?? {});
-  $('color-mode').value = saved.mode ?? 'type';
-  $('show-ghost').checked = !!saved.ghost;
-  $('show-seams').checked = saved.seams !== false;
-  $('show-axes').checked = !!saved.axes;
-  $('material').value = saved.material ?? 'auto';
-  $('stripes').value = saved.stripes ?? 20;
-  $('show-ground').checked = !!saved.ground;
-  applyViewToggles();
-  app.compared = saved.compared ?? null;
-  renderCompare($('compare-table'), app.compared?.rows);
-  if (saved.frontier) frontierPanel.set(saved.frontier);
-  if (saved.result) {
-    show(saved.result, { fit: !saved.camera });
-    app.needFit = false;
-    if (saved.camera) app.view?.setCamera(saved.camera);
-    setStatus('done', 'restored the last session');
-  } else {
-    setStatus('idle', 'restored the last input');
-  }
-}
-
 // ---------------------------------------------------------------- wiring
 
 function applyViewToggles() {
-  if (!app.view) return;
-  app.view.setMode($('color-mode').value);
-  app.view.setGhost($('show-ghost').checked);
-  app.view.setSeams($('show-seams').checked);
-  app.view.setAxes($('show-axes').checked);
-  app.view.setMaterial($('material').value);
-  app.view.setGround($('show-ground').checked);
-  try { app.view.setStripes($('stripes').value); } catch (e) { showError(e.message); }
-  ui.renderLegend($('legend'), app.view);
+  applyViewTools(app.view, showError);
+  if (app.view) ui.renderLegend($('legend'), app.view);
 }
 
 function wire() {
@@ -471,7 +407,7 @@ function wire() {
   });
   $('compare').addEventListener('click', () => compare().catch(() => {}));
   for (const b of document.querySelectorAll('[data-export]')) b.addEventListener('click', () => exportFile(b.dataset.export).catch(() => {}));
-  for (const id of ['color-mode', 'show-ghost', 'show-seams', 'show-axes', 'material', 'stripes', 'show-ground']) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
+  for (const id of VIEW_TOOL_IDS) $(id).addEventListener('change', () => { applyViewToggles(); autosave(); });
   $('fit').addEventListener('click', () => app.view?.fit());
   $('present').addEventListener('click', () => present.enter());
   $('copy-link').addEventListener('click', () => links.copyLink());
