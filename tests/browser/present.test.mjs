@@ -11,8 +11,8 @@ import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } 
 const srv = await serve('/app/');
 after(() => srv.close());
 
-// Divergence 0.3 mm costs more than 3 mm on grid12: the frontier is not flat.
-export const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.3, 3] };
+// Divergence 0.1 mm costs more than 3 mm on grid12: the frontier is not flat.
+export const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.1, 3] };
 
 /// Opens grid12, computes the frontier and enters presentation mode; returns the page.
 export async function presenting(browser, backend, query = '') {

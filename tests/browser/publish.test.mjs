@@ -15,7 +15,7 @@ const app = await serve('/app/');
 after(() => app.close());
 const backend = BACKENDS[0];
 const TITLE = '<img src=x onerror=alert(1)> Hall façade';
-const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.3, 3] };
+const GRID = { kink_deg: [0.3, 3], divergence_mm: [0.1, 3] };
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-site-'));
 after(() => fs.rmSync(tmp, { recursive: true, force: true }));

@@ -168,8 +168,12 @@ for (const backend of BACKENDS) {
       }
       console.log(`# ${backend} reflection lines along the middle scanline: 12 → ${counts[0].lines}, 24 → ${counts[1].lines} (model ${counts[0].span} px wide)`);
       for (const [k, n] of [[0, 12], [1, 24]]) {
-        assert.ok(Math.abs(counts[k].lines - n) <= Math.max(2, 0.15 * n), `${n} stripes asked, ${counts[k].lines} counted`);
+        // The control sets the stripes across the whole model's range of reflected directions;
+        // the middle scanline sees most of it (10 of 12, 20 of 24 here).
+        assert.ok(Math.abs(counts[k].lines - n) <= Math.max(2, 0.2 * n), `${n} stripes asked, ${counts[k].lines} counted`);
       }
+      const ratio = counts[1].lines / counts[0].lines;
+      assert.ok(Math.abs(ratio - 2) <= 0.3, `twice the stripes asked gives twice the lines: ${counts[0].lines} → ${counts[1].lines}`);
       await context.close();
     });
 
@@ -274,7 +278,9 @@ for (const backend of BACKENDS) {
       assert.match(four.name, /@4x\.png$/);
       const cmp = await page.evaluate(async ([a, b]) => {
         const decode = async (b64) => {
-          const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+          // Decoded here, not fetched: the page's CSP allows no fetch of a data: URL.
+          const bytes = Uint8Array.from(atob(b64), (ch) => ch.charCodeAt(0));
+          const img = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
           const c = new OffscreenCanvas(img.width, img.height);
           const g = c.getContext('2d');
           g.drawImage(img, 0, 0);
