@@ -41,10 +41,7 @@ pub fn refit_shared(
     segs: &[Samples],
     motions: &[Motion],
 ) -> Option<(Shape, Vec<Motion>, Vec<f64>, Vec<f64>)> {
-    if segs.is_empty() || segs.len() != motions.len() || !shape.is_valid() {
-        return None;
-    }
-    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, None)), custom => None)
+    refit_until(shape, segs, motions, None)
 }
 
 /// Most cost passes of [`refit_shared_fine`].
@@ -60,10 +57,22 @@ pub fn refit_shared_fine(
     segs: &[Samples],
     motions: &[Motion],
 ) -> Option<(Shape, Vec<Motion>, Vec<f64>, Vec<f64>)> {
+    refit_until(shape, segs, motions, Some((1e-9, FINE_EVAL)))
+}
+
+/// [`refit_shared`] with `refit_k`'s stopping rule: `None`, the first small gain; `Some((gain,
+/// passes))`, a relative gain under `gain` or `passes` cost passes.
+#[allow(clippy::type_complexity)]
+fn refit_until(
+    shape: &Shape,
+    segs: &[Samples],
+    motions: &[Motion],
+    stop: Option<(f64, usize)>,
+) -> Option<(Shape, Vec<Motion>, Vec<f64>, Vec<f64>)> {
     if segs.is_empty() || segs.len() != motions.len() || !shape.is_valid() {
         return None;
     }
-    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, Some((1e-9, FINE_EVAL)))), custom => None)
+    with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, stop)), custom => None)
 }
 
 fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) -> (Vec<Normal<NFIT>>, f64) {
