@@ -38,6 +38,17 @@ pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> 
     map_range(0..items.len(), |i| f(&items[i]))
 }
 
+/// Runs a future that never waits (the solver's pipeline on the [`crate::solve::stages::Local`]
+/// mapper, whose map stages complete at once) to its end on this thread.
+pub fn block_on<F: std::future::Future>(f: F) -> F::Output {
+    let mut f = std::pin::pin!(f);
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    match f.as_mut().poll(&mut cx) {
+        std::task::Poll::Ready(v) => v,
+        std::task::Poll::Pending => unreachable!("block_on: the future waited (only futures that complete at once are run here)"),
+    }
+}
+
 /// Sets the size of rayon's global pool (once per process, before the first parallel map).
 /// Without the `parallel` feature only 1 is accepted.
 pub fn set_threads(n: usize) -> Result<(), String> {

@@ -1,5 +1,7 @@
 // The page side of the solver worker: requests with ids and promises, progress callbacks,
-// cancel = terminate + respawn, and re-feeding the kept input bytes to a fresh worker.
+// cancel = terminate + respawn, and re-feeding the kept input bytes to a fresh worker. A worker
+// made with `helpers: N` splits each solve over N more workers (www/shards.js).
+import { ShardPool } from './shards.js';
 
 let nextId = 1;
 
@@ -33,9 +35,12 @@ function startWorker() {
 }
 
 export class SolverWorker {
-  /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned already).
-  constructor({ onCrash } = {}) {
+  /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned
+  /// already). `helpers`: how many more workers each solve is split over (0: none).
+  constructor({ onCrash, helpers = 0 } = {}) {
     this.onCrash = onCrash ?? (() => {});
+    // A helper's crash costs its shard a rerun, not an error on the page.
+    this.shards = helpers > 0 ? new ShardPool(helpers, () => new SolverWorker({ onCrash: (msg) => console.warn('a solver helper restarted:', msg) })) : null;
     this.input = null;      // what the page last loaded: {type, name} or {type, files, roles}
     this.loaded = null;     // the input this worker instance has loaded
     this.generation = 0;    // bumped by every restart: work begun before it is stale
@@ -67,6 +72,11 @@ export class SolverWorker {
     }
     if (!p) return;
     if (m.type === 'progress') { p.onProgress?.(m.stage, m.fraction); return; }
+    if (m.type === 'shard-context' || m.type === 'shard-jobs') {
+      if (this.shards) this.shards.handle(this, m);
+      else if (m.type === 'shard-jobs') this.worker.postMessage({ type: 'shard-results', token: m.token, error: 'this page has no helper workers' });
+      return;
+    }
     this.pending.delete(m.id);
     if (m.type === 'error') p.reject(new Error(m.message));
     else p.resolve(m);
@@ -80,6 +90,7 @@ export class SolverWorker {
   /// Terminates the worker (rejecting what is in flight with `reason`) and starts a fresh one.
   restart(reason = new Error('cancelled')) {
     this.worker.terminate();
+    this.shards?.cancel(reason);
     const pending = this.pending;
     this.generation++;
     this.reason = reason;
@@ -101,6 +112,7 @@ export class SolverWorker {
 
   /// Loads an input descriptor; the page keeps the bytes (copied, not transferred).
   async load(input) {
+    this.shards?.load(input);
     const r = await this.request(input);
     this.input = input;
     this.loaded = input;
@@ -124,9 +136,12 @@ export class SolverWorker {
     return this.request(msg, opts);
   }
 
+  /// A solve, split over the helpers when there are any.
   solve(options, onProgress) {
     counters.solver_runs++;
-    return this.afterLoad({ type: 'solve', options }, { onProgress });
+    const helpers = this.shards?.size ?? 0;
+    if (helpers) this.shards.begin(this.input, options);
+    return this.afterLoad({ type: 'solve', options, helpers }, { onProgress });
   }
 
   /// The side-by-side comparison: {rows} (see src/web/compare.rs).
@@ -164,6 +179,7 @@ export class SolverWorker {
   /// Stops the worker for good; what is in flight rejects with `reason`.
   terminate(reason = new Error('cancelled')) {
     this.worker.terminate();
+    this.shards?.terminate(reason);
     for (const p of this.pending.values()) p.reject(reason);
     this.pending.clear();
   }

@@ -4,6 +4,7 @@
 // worker — and only then imports main.js (the UI, the renderer), which takes them over. (Module
 // requests beyond the browser's six connections per host queue up: the worker's come first.)
 import { SolverWorker } from './api.js';
+import { workerCount } from './shards.js';
 import { loadSession } from './store.js';
 import { isLink } from './state.js';
 import { isPublished, MODEL_FILE, FRONTIER_FILE } from './site.js';
@@ -14,7 +15,8 @@ const params = new URLSearchParams(location.search);
 const published = isPublished();
 // Crashes before main.js is up (a worker that cannot start, say) wait for its handler.
 const crashes = [];
-const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a) });
+// The solving worker, and its helpers: one solve runs over one worker per core (?workers=N).
+const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a), helpers: workerCount(params) - 1 });
 const saved = params.has('fresh') || published || isLink(params) ? Promise.resolve(null) : loadSession();
 const name = params.get('example') ?? 'facade';
 /// A published site's files, fetched at once: the frontier's text (null when missing) and why

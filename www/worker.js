@@ -5,7 +5,13 @@
 // grid point solved cold) | {id, type: 'frontier-merge', options, points, grid} (the monotone
 // take-over: evaluation only) | {id, type: 'show-paneling', paneling, options} (a stored
 // paneling evaluated at options' thresholds, no solver) | {id, type: 'frontier-check', text,
-// options} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}.
+// options} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}. A 'solve' with `helpers` > 0
+// is split over that many other workers (src/web/shards.rs): while it runs, this worker posts
+// {id, type: 'shard-context', context: {id, bytes, shares}} and {id, type: 'shard-jobs', token,
+// jobs: [bytes]}, and the page answers the latter with {type: 'shard-results', token, results:
+// [bytes]} or {type: 'shard-results', token, error}. A helper gets {id, type: 'shard-problem',
+// options} | {id, type: 'shard-context', context} (both answered {id, type: 'ok'}) | {id, type:
+// 'shard-run', job: bytes} (answered {id, type: 'shard-done', result: bytes}).
 // Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
@@ -20,7 +26,7 @@
 // or any wasm trap such as running out of memory): the page replaces the worker.
 // First message: {type: 'init', module} — the page's compiled WebAssembly.Module (api.js
 // compiles it once for all workers), or null: then this worker fetches and compiles the wasm.
-import init, { Session, last_panic, debug_panic } from './pkg/paneling_worker.js';
+import init, { Session, last_panic, debug_panic, run_solve } from './pkg/paneling_worker.js';
 
 let start;
 const ready = new Promise((resolve) => { start = resolve; })
@@ -37,6 +43,32 @@ function buffers(geometry) {
   };
   walk(geometry);
   return list;
+}
+
+/// The split solve's requests to the page that wait for an answer, by token.
+const waiting = new Map();
+let nextToken = 1;
+
+/// The `dispatch(kind, payload)` a split solve calls (see run_solve): "context" posts the fits
+/// ahead; "jobs" posts the shards and returns a promise of their results.
+function dispatcher(id) {
+  return (kind, payload) => {
+    if (kind === 'context') {
+      self.postMessage({ id, type: 'shard-context', context: payload }, [payload.bytes.buffer]);
+      return undefined;
+    }
+    const token = nextToken++;
+    const jobs = [...payload];
+    self.postMessage({ id, type: 'shard-jobs', token, jobs }, jobs.map((b) => b.buffer));
+    return new Promise((resolve, reject) => waiting.set(token, { resolve, reject }));
+  };
+}
+
+async function solve(m, post) {
+  const progress = (stage, fraction) => post({ type: 'progress', stage, fraction });
+  const task = session.solve_task(JSON.stringify(m.options ?? {}));
+  const done = await run_solve(task, progress, dispatcher(m.id), m.helpers ?? 0);
+  return session.finish_solve(done);
 }
 
 async function handle(m) {
@@ -60,7 +92,7 @@ async function handle(m) {
     case 'show-paneling': {
       const t0 = performance.now();
       const r = m.type === 'solve'
-        ? session.solve(JSON.stringify(m.options ?? {}), (stage, fraction) => post({ type: 'progress', stage, fraction }))
+        ? await solve(m, post)
         : session.show_paneling(typeof m.paneling === 'string' ? m.paneling : JSON.stringify(m.paneling), JSON.stringify(m.options ?? {}));
       // A Blob copy of the report for the page's autosave, made here rather than on its thread.
       const reportBlob = r.report.byteLength > (1 << 20) ? new Blob([r.report]) : null;
@@ -95,6 +127,19 @@ async function handle(m) {
       post({ type: 'exported', data }, ArrayBuffer.isView(data) ? [data.buffer] : []);
       break;
     }
+    case 'shard-problem':
+      session.shard_problem(JSON.stringify(m.options ?? {}));
+      post({ type: 'ok' });
+      break;
+    case 'shard-context':
+      session.shard_context(new Uint8Array(m.context.bytes), new Float64Array(m.context.shares ?? []));
+      post({ type: 'ok' });
+      break;
+    case 'shard-run': {
+      const result = session.shard_run(new Uint8Array(m.job));
+      post({ type: 'shard-done', result }, [result.buffer]);
+      break;
+    }
     case 'debug-panic':
       if (m.kind === 'abort') session.debug_abort();
       else debug_panic();
@@ -104,9 +149,20 @@ async function handle(m) {
   }
 }
 
+// Messages are handled one after another (a split solve awaits its helpers in between), except
+// the answers to a split solve's requests.
+let queue = Promise.resolve();
+
 self.onmessage = (e) => {
   if (e.data?.type === 'init') { start(e.data.module); return; }
-  handle(e.data).catch((err) => {
+  if (e.data?.type === 'shard-results') {
+    const w = waiting.get(e.data.token);
+    waiting.delete(e.data.token);
+    if (e.data.error) w?.reject(new Error(e.data.error));
+    else w?.resolve(e.data.results);
+    return;
+  }
+  queue = queue.then(() => handle(e.data)).catch((err) => {
     let panic = null;
     try { panic = last_panic(); } catch { /* the instance may be gone */ }
     // A trap without a panic (abort, out of memory, stack overflow) is a crash too: the

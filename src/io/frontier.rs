@@ -153,12 +153,17 @@ pub fn project_hash(project: &Project) -> String {
         o.remove("presentation");
     }
     let text = serde_json::to_string(&v).expect("a value serialises");
+    format!("{:016x}", fnv1a64(text.as_bytes()))
+}
+
+/// FNV-1a, 64 bit: a fast, stable fingerprint of bytes (not a cryptographic hash).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
+    for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
-    format!("{h:016x}")
+    h
 }
 
 impl StoredPaneling {

@@ -16,7 +16,7 @@ use super::lm::solve_sym;
 use super::{Motion, Samples};
 
 /// A segment's local frame and height-field expansion (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LocalFrame {
     /// The fitted surface point above the weighted centroid.
     pub origin: DVec3,

@@ -148,7 +148,7 @@ impl MoldType {
 }
 
 /// A mold's shape: its type and parameters in `param_names` order, SPEC units (cone in degrees).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Shape {
     pub kind: MoldType,
     pub params: Vec<f64>,
@@ -223,7 +223,7 @@ impl<'a> Samples<'a> {
 
 /// A placed panel: its mold shape, its motion, and the weighted RMS and the maximum of the
 /// distances of the samples to the placed panel surface (metres).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Fit {
     pub shape: Shape,
     pub motion: Motion,

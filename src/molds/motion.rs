@@ -5,7 +5,7 @@ use glam::{DMat3, DVec3};
 use crate::math as m;
 
 /// A rigid motion: `p_world = rotation · p_mold + translation`, `rotation` a proper rotation.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Motion {
     pub rotation: DMat3,
     pub translation: DVec3,

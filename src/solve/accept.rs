@@ -54,14 +54,11 @@ impl Tolerance {
 /// normal at sample k of seam e (e.g. the mean of the two segments' best local fits). The
 /// allowances leave room for a custom neighbour: a custom panel is F itself, whose facets lie
 /// `sag` from the smooth curve point and whose normal differs from the reference by some angle.
-pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize, usize) -> DVec3) -> Vec<SegmentSites> {
-    // Per edge sample: (reference normal, kink allowance, divergence allowance).
-    let per_edge: Vec<Vec<(DVec3, f64, f64)>> = problem
-        .layout
-        .edges
-        .iter()
-        .enumerate()
-        .map(|(e, edge)| {
+pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &(dyn Fn(usize, usize) -> DVec3 + Sync)) -> Vec<SegmentSites> {
+    // Per edge sample: (reference normal, kink allowance, divergence allowance); edges mapped
+    // in parallel (`par`, in edge order).
+    let per_edge: Vec<Vec<(DVec3, f64, f64)>> = crate::par::map_range(0..problem.layout.edges.len(), |e| {
+            let edge = &problem.layout.edges[e];
             problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
                 if !edge.is_seam() {
                     return (DVec3::Z, f64::INFINITY, problem.deviation_limit(e, k));
@@ -86,10 +83,8 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
                 }).fold(0.0, f64::max);
                 (r, room(tol.share * limit, custom_angle, limit), div)
             }).collect()
-        })
-        .collect();
-    (0..problem.layout.faces.len())
-        .map(|f| {
+        });
+    crate::par::map_range(0..problem.layout.faces.len(), |f| {
             let mut samples = Vec::new();
             for &e in &problem.layout.face_edges[f] {
                 let e = e as usize;
@@ -100,7 +95,6 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &dyn Fn(usize,
             }
             SegmentSites { samples, deviation_allow: problem.segment_deviation_limit(f) }
         })
-        .collect()
 }
 
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all

@@ -5,16 +5,14 @@ use glam::DVec3;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
-use crate::io::error::Error;
 use crate::molds::frame::Sym;
 use crate::molds::{aligned_start, fit_local_with_stall, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
 use super::accept::{badness, badness_above, SegmentSites, Tolerance};
-use super::Progress;
 
 /// The local fits of one segment, one per enabled type (None where a fit failed).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SegmentFits {
     pub fits: Vec<Option<Fit>>,
     pub sigs: Vec<[f64; 6]>,
@@ -65,49 +63,36 @@ impl Coarse {
 /// (0.68 s), and the datasets' costs moved by −1.0% to +0.8%.
 const FIT_STALL: f64 = 1e-3;
 
-/// Fits every type in `types` to every segment.
-pub fn local_fits(
-    problem: &Problem,
-    types: &[MoldType],
-    progress: &mut dyn Progress,
-    (from, to): (f64, f64),
-) -> Result<Vec<SegmentFits>, Error> {
-    let n = problem.layout.faces.len();
-    let mut out = Vec::with_capacity(n);
-    // Chunks of 16 segments per thread: progress and cancellation between chunks, the fits of
-    // a chunk mapped in parallel with the `parallel` feature (results in segment order).
-    let chunk = 16 * crate::par::threads();
-    for start in (0..n).step_by(chunk) {
-        if progress.cancelled() {
-            return Err(Error::Cancelled);
-        }
-        progress.report("fit", from + (to - from) * start as f64 / n as f64);
-        out.extend(crate::par::map_range(start..(start + chunk).min(n), |f| {
-            let s = samples(problem, f);
-            let mut fits = Vec::with_capacity(types.len());
-            let mut sigs = Vec::with_capacity(types.len());
-            let mut frames = Vec::with_capacity(types.len());
-            let mut bad = Vec::with_capacity(types.len());
-            for &t in types {
-                let fit = fit_local_with_stall(t, &s, FIT_STALL).filter(|x| x.shape.is_valid() && x.rms.is_finite());
-                let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
-                sigs.push(sig);
-                frames.push(frame);
-                bad.push(f64::INFINITY);
-                fits.push(fit);
-            }
-            SegmentFits { fits, sigs, frames, bad }
-        }));
+/// Fits every type in `types` to segment `f` (an item of the `fits` map stage,
+/// [`super::stages`]).
+pub fn segment_fits(problem: &Problem, types: &[MoldType], f: usize) -> SegmentFits {
+    let s = samples(problem, f);
+    let mut fits = Vec::with_capacity(types.len());
+    let mut sigs = Vec::with_capacity(types.len());
+    let mut frames = Vec::with_capacity(types.len());
+    let mut bad = Vec::with_capacity(types.len());
+    for &t in types {
+        let fit = fit_local_with_stall(t, &s, FIT_STALL).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+        let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
+        sigs.push(sig);
+        frames.push(frame);
+        bad.push(f64::INFINITY);
+        fits.push(fit);
     }
-    Ok(out)
+    SegmentFits { fits, sigs, frames, bad }
 }
 
 /// Fills in the badness of every local fit.
 pub fn rate_fits(problem: &Problem, fits: &mut [SegmentFits], sites: &[SegmentSites], tol: &Tolerance) {
-    for (f, sf) in fits.iter_mut().enumerate() {
-        for (ti, fit) in sf.fits.iter().enumerate() {
-            if let Some(x) = fit {
-                sf.bad[ti] = badness(problem, f, &sites[f], &x.shape, &x.motion, tol);
+    // Per segment in parallel (`par`), written back in segment order.
+    let view: &[SegmentFits] = fits;
+    let rated = crate::par::map_range(0..view.len(), |f| {
+        view[f].fits.iter().map(|x| x.as_ref().map(|x| badness(problem, f, &sites[f], &x.shape, &x.motion, tol))).collect::<Vec<_>>()
+    });
+    for (sf, r) in fits.iter_mut().zip(rated) {
+        for (ti, b) in r.into_iter().enumerate() {
+            if let Some(b) = b {
+                sf.bad[ti] = b;
             }
         }
     }
@@ -119,7 +104,7 @@ pub fn best_fit(sf: &SegmentFits) -> Option<&Fit> {
 }
 
 /// A candidate mold and the segments it covers (with their motions).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Candidate {
     pub shape: Shape,
     pub type_index: usize,

@@ -10,17 +10,14 @@ use crate::solution::{Mold, Panel, Paneling};
 
 use std::collections::BTreeMap;
 
-use glam::DVec3;
-
 use crate::clock::Stopwatch;
 
-use crate::geom::sampling::normal_on_side;
-use crate::molds::project_world;
-
-use super::accept::{build_sites, SegmentSites, Tolerance};
-use super::candidates::{best_fit, Coarse, coverage, SigIndex, dedup_candidates, local_fits, rate_fits, samples, Candidate, SegmentFits};
+use super::candidates::{coverage, dedup_candidates, samples, Candidate};
 use super::discrete::{self, Assignment, Instance};
+use super::stages::{CoverItem, Done, Job, Mapper, RefitItem};
 use super::Progress;
+
+pub use super::prepared::{enabled_types, prepare, Prepared};
 
 /// Tunables of the depot search.
 #[derive(Debug, Clone, Copy)]
@@ -61,69 +58,6 @@ impl Default for DepotSettings {
     }
 }
 
-/// The enabled analytic types of a problem, in ladder order.
-pub fn enabled_types(problem: &Problem) -> Vec<MoldType> {
-    MoldType::ALL.into_iter().filter(|t| *t != MoldType::Custom && problem.types.iter().any(|n| n == t.name())).collect()
-}
-
-/// Everything the depot search computed, for reuse by baselines and warm starts.
-pub struct Prepared {
-    pub types: Vec<MoldType>,
-    pub sites: Vec<SegmentSites>,
-    pub tol: Tolerance,
-    pub fits: Vec<SegmentFits>,
-    pub coarse: Vec<Coarse>,
-    /// The own-fit signatures by type, for the registration pair queries.
-    pub index: SigIndex,
-    /// Per edge and sample, the common reference normal.
-    pub reference: Vec<Vec<DVec3>>,
-}
-
-pub fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Prepared, Error> {
-    let types = enabled_types(problem);
-    let tol = Tolerance::new(problem, settings.share);
-    let mut fits = local_fits(problem, &types, progress, span)?;
-    // The common reference normal at a seam sample: the mean of the two segments' best fits.
-    let reference = |e: usize, k: usize| -> DVec3 {
-        let edge = &problem.layout.edges[e];
-        let c = problem.edges[e].curve_points[k];
-        let mut sum = DVec3::ZERO;
-        for &f in &edge.faces {
-            let f = f as usize;
-            let front = normal_on_side(&problem.surface, c, problem.segments[f].fan.centre);
-            let n = match best_fit(&fits[f]) {
-                Some(fit) => project_world(&fit.shape, &fit.motion, c).1,
-                None => front,
-            };
-            sum += if n.dot(front) < 0.0 { -n } else { n };
-        }
-        sum.normalize_or_zero()
-    };
-    let reference: Vec<Vec<DVec3>> = problem
-        .layout
-        .edges
-        .iter()
-        .enumerate()
-        .map(|(e, edge)| (0..problem.edges[e].curve_points.len()).map(|k| if edge.is_seam() { reference(e, k) } else { DVec3::Z }).collect())
-        .collect();
-    let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
-    rate_fits(problem, &mut fits, &sites, &tol);
-    let index = SigIndex::build(&fits, types.len());
-    Ok(Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference, index })
-}
-
-impl Prepared {
-    /// The same fits judged with another threshold share (a relaxed discrete step).
-    pub fn with_share(&self, problem: &Problem, share: f64) -> Prepared {
-        let tol = Tolerance { share, ..self.tol };
-        let mut fits = self.fits.clone();
-        let reference: Vec<Vec<DVec3>> = self.reference.clone();
-        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
-        rate_fits(problem, &mut fits, &sites, &tol);
-        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference, index: self.index.clone() }
-    }
-}
-
 /// Runs the depot search for each prepared threshold share (candidates are generated and
 /// registered once, at `settings.candidate_share`, and re-judged for each round; `preps[0]`
 /// is the strict one) and returns one paneling
@@ -136,13 +70,14 @@ impl Prepared {
 /// `settings.warm_refit_rounds` refit rounds run (a warm re-solve after a kink change). The
 /// refits found here are added to it either way.
 #[allow(clippy::too_many_arguments)]
-pub fn search(
+pub async fn search(
     problem: &Problem,
     preps: &[&Prepared],
     settings: &DepotSettings,
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<Candidate>,
+    mapper: &dyn Mapper,
 ) -> Result<Vec<Paneling>, Error> {
     let mut add = |k: &str, t: Stopwatch| *seconds.entry(k.to_string()).or_insert(0.0) += t.seconds();
     let warm = !registered.is_empty();
@@ -159,14 +94,14 @@ pub fn search(
                 &owned
             }
         };
-        *registered = candidates(problem, wide, settings, progress)?;
+        *registered = candidates(problem, wide, settings, progress, mapper).await?;
         add("register", t);
     }
     let rounds = if warm { settings.warm_refit_rounds } else { settings.refit_rounds };
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {
         let t = Stopwatch::start();
-        let mut cands: Vec<Candidate> = registered.iter().filter_map(|c| judged(problem, prep, c)).collect();
+        let mut cands: Vec<Candidate> = crate::par::map(registered, |c| judged(problem, prep, c)).into_iter().flatten().collect();
         let own = own_fallbacks(prep, &cands);
         cands.extend(own);
         add("judge", t);
@@ -178,14 +113,15 @@ pub fn search(
             if progress.cancelled() {
                 return Err(Error::Cancelled);
             }
-            progress.report("refit", 0.6 + 0.1 * round as f64 / rounds as f64);
+            let span = (0.6 + 0.1 * round as f64 / rounds as f64, 0.6 + 0.1 * (round + 1) as f64 / rounds as f64);
+            progress.report("refit", span.0);
             let t = Stopwatch::start();
-            let refits = refit_round(problem, prep, settings, &cands, &assignment);
+            let refits = refit_round(problem, prep, settings, &cands, &assignment, progress, span, mapper).await?;
             add("refit", t);
             if refits.is_empty() {
                 break;
             }
-            cands.extend(refits.iter().filter_map(|c| judged(problem, prep, c)));
+            cands.extend(crate::par::map(&refits, |c| judged(problem, prep, c)).into_iter().flatten());
             registered.extend(refits);
             let t = Stopwatch::start();
             assignment = cover(problem, prep, &cands);
@@ -241,7 +177,7 @@ fn judged(problem: &Problem, prep: &Prepared, c: &Candidate) -> Option<Candidate
 
 /// Candidate molds with the pairs registered at `prep`'s share (judged there; see
 /// [`coverage`]).
-fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress) -> Result<Vec<Candidate>, Error> {
+async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress, mapper: &dyn Mapper) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
     let mut cands: Vec<Candidate> = Vec::new();
     for (ti, &t) in prep.types.iter().enumerate() {
@@ -268,18 +204,14 @@ fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, prog
                 cands.push(Candidate { shape, type_index: ti, sig, covers });
             }
         };
-        // Chunks of 8 candidates per thread: their coverages are computed (in parallel with
-        // the `parallel` feature), then added in candidate order.
-        let chunk = 8 * crate::par::threads();
-        for (c, group) in kept.chunks(chunk).enumerate() {
-            if progress.cancelled() {
-                return Err(Error::Cancelled);
-            }
-            progress.report("register", 0.4 + 0.3 * (ti as f64 + (c * chunk) as f64 / n.max(1) as f64) / prep.types.len() as f64);
-            let covers = crate::par::map(group, |(f, shape, sig)| cover(shape, sig, anchor(*f)));
-            for ((_, shape, sig), covers) in group.iter().zip(covers) {
-                add(shape.clone(), *sig, covers, &mut cands, &mut covered);
-            }
+        // The kept candidates' coverages (a map stage), added in candidate order.
+        let items: Vec<CoverItem> = kept.iter().map(|(f, shape, sig)| CoverItem { shape: shape.clone(), sig: *sig, anchor: anchor(*f) }).collect();
+        let job = Job::Coverage { share: prep.tol.share, type_index: ti, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs, trial_ok, items };
+        let span = |k: f64| 0.4 + 0.3 * (ti as f64 + k) / prep.types.len() as f64;
+        let Done::Coverage(covers) = mapper.map(problem, Some(prep), job, progress, (span(0.0), span(1.0))).await? else { unreachable!("a coverage job returns coverages") };
+        debug_assert_eq!(covers.len(), n);
+        for ((_, shape, sig), covers) in kept.into_iter().zip(covers) {
+            add(shape, sig, covers, &mut cands, &mut covered);
         }
         // A segment whose own fit is acceptable but that no kept candidate covers (it was
         // merged into a neighbour in signature space that does not fit it) gets its own.
@@ -307,7 +239,8 @@ fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment 
 /// Refits each open non-plane mold over its panels; the refitted shape becomes a new candidate
 /// (registered to its neighbourhood). Returns the new candidates with all their registrations
 /// (judged at `prep`; each covers at least two segments there).
-fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, cands: &[Candidate], a: &Assignment) -> Vec<Candidate> {
+#[allow(clippy::too_many_arguments)]
+async fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, cands: &[Candidate], a: &Assignment, progress: &mut dyn Progress, span: (f64, f64), mapper: &dyn Mapper) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
     let mut groups: Vec<Vec<(usize, Motion)>> = vec![Vec::new(); cands.len()];
     for (s, c) in a.choice.iter().enumerate() {
@@ -337,36 +270,43 @@ fn refit_round(problem: &Problem, prep: &Prepared, settings: &DepotSettings, can
     if problem.layout.faces.len() <= FAMILY_MAX_SEGMENTS {
         jobs.extend(family_unions(problem, prep, cands, &groups, &open));
     }
-    let mut added = Vec::new();
-    for (c, group, fine) in jobs {
-        let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
-        let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
-        let refit = if fine { refit_shared_fine(&cands[c].shape, &segs, &motions) } else { refit_shared(&cands[c].shape, &segs, &motions) };
-        let Some((shape, new_motions, _, _)) = refit else { continue };
-        if !shape.is_valid() || shape == cands[c].shape {
-            continue;
-        }
-        let ti = cands[c].type_index;
-        let (s0, m0) = (group[0].0, new_motions[0]);
-        let (sig, frame) = signature_and_frame(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
-        let anchor = frame.map(|f| f.moved(&m0.inverse()));
-        // A refit serves its group and its neighbourhood: a short registration list suffices.
-        let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, anchor.as_ref(), settings.pair_radius * delta, settings.max_pairs / 4, &prep.coarse, &prep.index, 1.0);
-        // The group itself, with the refit's motions, where the wider search missed a member
-        // (or found a worse placement).
-        for (k, (s, _)) in group.iter().enumerate() {
-            let b = super::accept::badness_above(problem, *s, &prep.sites[*s], &shape, &new_motions[k], 1.0);
-            match covers.iter_mut().find(|(f, _, _)| f == s) {
-                Some(c) if c.2 > 1.0 && b <= 1.0 => *c = (*s, new_motions[k], b),
-                Some(_) => {}
-                None => covers.push((*s, new_motions[k], b)),
-            }
-        }
-        if covers.iter().filter(|(_, _, b)| *b <= 1.0).count() >= 2 {
-            added.push(Candidate { shape, type_index: ti, sig, covers });
+    // The trials (a map stage), kept in trial order.
+    let items: Vec<RefitItem> = jobs.into_iter().map(|(c, group, fine)| RefitItem { shape: cands[c].shape.clone(), type_index: cands[c].type_index, group, fine }).collect();
+    let job = Job::Refit { share: prep.tol.share, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs / 4, items };
+    let Done::Refit(added) = mapper.map(problem, Some(prep), job, progress, span).await? else { unreachable!("a refit job returns refits") };
+    Ok(added.into_iter().flatten().collect())
+}
+
+/// One shared-refit trial (an item of the `refit` map stage): the mold refitted over the
+/// group; the refitted shape registered to its neighbourhood (`max_pairs` within signature
+/// `radius`) and to the group itself. None where the refit fails, changes nothing, or covers
+/// fewer than two segments.
+pub(super) fn refit_trial(problem: &Problem, prep: &Prepared, radius: f64, max_pairs: usize, item: &RefitItem) -> Option<Candidate> {
+    let group = &item.group;
+    let segs: Vec<Samples> = group.iter().map(|(s, _)| samples(problem, *s)).collect();
+    let motions: Vec<Motion> = group.iter().map(|(_, m)| *m).collect();
+    let refit = if item.fine { refit_shared_fine(&item.shape, &segs, &motions) } else { refit_shared(&item.shape, &segs, &motions) };
+    let (shape, new_motions, _, _) = refit?;
+    if !shape.is_valid() || shape == item.shape {
+        return None;
+    }
+    let ti = item.type_index;
+    let (s0, m0) = (group[0].0, new_motions[0]);
+    let (sig, frame) = signature_and_frame(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
+    let anchor = frame.map(|f| f.moved(&m0.inverse()));
+    // A refit serves its group and its neighbourhood: a short registration list suffices.
+    let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, anchor.as_ref(), radius, max_pairs, &prep.coarse, &prep.index, 1.0);
+    // The group itself, with the refit's motions, where the wider search missed a member
+    // (or found a worse placement).
+    for (k, (s, _)) in group.iter().enumerate() {
+        let b = super::accept::badness_above(problem, *s, &prep.sites[*s], &shape, &new_motions[k], 1.0);
+        match covers.iter_mut().find(|(f, _, _)| f == s) {
+            Some(c) if c.2 > 1.0 && b <= 1.0 => *c = (*s, new_motions[k], b),
+            Some(_) => {}
+            None => covers.push((*s, new_motions[k], b)),
         }
     }
-    added
+    (covers.iter().filter(|(_, _, b)| *b <= 1.0).count() >= 2).then_some(Candidate { shape, type_index: ti, sig, covers })
 }
 
 /// Unions of at most this many panels are refitted as one family mold ([`family_unions`]).

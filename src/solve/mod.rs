@@ -8,6 +8,8 @@ pub mod continuous;
 pub mod depot;
 pub mod discrete;
 pub mod frontier;
+pub mod prepared;
+pub mod stages;
 pub mod upgrade;
 pub mod warm;
 
@@ -123,8 +125,22 @@ pub fn solve_problem_warm(
     options: &Options,
     progress: &mut dyn Progress,
     clock: Stopwatch,
+    seconds: BTreeMap<String, f64>,
+    warm: &mut Option<Warm>,
+) -> Result<Solution, Error> {
+    crate::par::block_on(solve_problem_on(problem, options, progress, clock, seconds, warm, &stages::Local))
+}
+
+/// [`solve_problem_warm`] with its map stages (local fits, coverage registrations, refit
+/// trials) run by `mapper`; the result is the same for any mapper.
+pub async fn solve_problem_on(
+    problem: &Problem,
+    options: &Options,
+    progress: &mut dyn Progress,
+    clock: Stopwatch,
     mut seconds: BTreeMap<String, f64>,
     warm: &mut Option<Warm>,
+    mapper: &dyn stages::Mapper,
 ) -> Result<Solution, Error> {
     let (kept, mut known) = Warm::split(warm.take(), problem);
     let warm_started = kept.is_some() && options.method == Method::Solve;
@@ -142,8 +158,11 @@ pub fn solve_problem_warm(
         Method::Custom => Paneling::all_custom(problem),
         method => {
             let (prep, mut registered) = match kept {
-                Some(fits) => fits,
-                None => (depot::prepare(problem, &settings, progress, (0.05, 0.4))?, Vec::new()),
+                Some((prep, registered)) => {
+                    mapper.context(problem, &prep.fits, &[prep.tol.share]);
+                    (prep, registered)
+                }
+                None => (depot::prepare(problem, &settings, progress, (0.05, 0.4), mapper).await?, Vec::new()),
             };
             lap("fit", &mut seconds);
             match method {
@@ -161,7 +180,7 @@ pub fn solve_problem_warm(
                 }
                 _ => {
                     lap("fit", &mut seconds);
-                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered)?;
+                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered, mapper).await?;
                     // The strict round is valid by construction only where the custom fallback
                     // (F itself) meets its neighbours: where it did not, the guarantee's
                     // upgrades can cascade. When they added more than `REPAIR_RERUN` of the
@@ -170,7 +189,7 @@ pub fn solve_problem_warm(
                     if repair > REPAIR_RERUN * best.cost(problem) && !warm_started {
                         let other = depot::DepotSettings { strict_trials: !settings.strict_trials, ..settings };
                         let mut reg2 = Vec::new();
-                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2)?;
+                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2, mapper).await?;
                         if alt.cost(problem) < best.cost(problem) - 1e-9 {
                             (best, registered) = (alt, reg2);
                         }
@@ -219,13 +238,14 @@ pub fn solve_problem_warm(
 /// limits, kept where it stays valid at the same cost). The cheapest wins. Also returns
 /// what the strict round's repairs (the guarantee's upgrades, after their retry) added to its
 /// cost.
-fn schedule(
+async fn schedule(
     problem: &Problem,
     prep: &depot::Prepared,
     settings: &depot::DepotSettings,
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<candidates::Candidate>,
+    mapper: &dyn stages::Mapper,
 ) -> Result<(Paneling, f64), Error> {
     // Over the whole layout the displacement gains little for its cost (library: 2 s more for
     // the same violations); the polish and the retries, local, move the curve network.
@@ -237,7 +257,7 @@ fn schedule(
         .map(|s| prep.with_share(problem, *s))
         .collect();
     let preps: Vec<&depot::Prepared> = std::iter::once(prep).chain(relaxed.iter()).collect();
-    let panelings = depot::search(problem, &preps, settings, progress, seconds, registered)?;
+    let panelings = depot::search(problem, &preps, settings, progress, seconds, registered, mapper).await?;
     let mut best: Option<(f64, Paneling)> = None;
     let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {

@@ -4,7 +4,8 @@
 //!   files or a project, solve with progress, hand back the report JSON and the render geometry
 //!   as typed arrays ([`geometry`]), produce the exports, and compare the solver with the
 //!   planar-quad and strips rationalisations ([`compare`]), and the frontier's points, merge and
-//!   the showing of a stored paneling without a solve ([`frontier`]);
+//!   the showing of a stored paneling without a solve ([`frontier`]), and one solve split over
+//!   the page's workers ([`shards`]);
 //! - the **page** build (`--features viewer`) exports [`viewer::Viewer`], the wgpu renderer glue,
 //!   and leaves the solver out so the page's wasm holds only the renderer.
 //!
@@ -21,6 +22,8 @@ pub mod compare;
 pub mod frontier;
 #[cfg(not(feature = "viewer"))]
 pub mod geometry;
+#[cfg(not(feature = "viewer"))]
+pub mod shards;
 #[cfg(not(feature = "viewer"))]
 pub mod worker;
 

@@ -94,6 +94,8 @@ pub struct Session {
     /// The last solve's problem (F sampled along the layout), keyed by its project at kink 1°:
     /// a kink slider move re-uses it ([`Problem::set_kink_deg`]) instead of sampling again.
     pub(super) problem: Option<(Project, Problem)>,
+    /// As a helper of another worker's solve: its fits and the fits prepared from them.
+    pub(super) shards: super::shards::ShardState,
 }
 
 pub(super) fn err(msg: impl std::fmt::Display) -> JsError {
@@ -120,7 +122,7 @@ impl Session {
     #[wasm_bindgen(constructor)]
     pub fn new() -> Session {
         Session { project: None, name: String::new(), source: String::new(), message: String::new(),
-            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None, problem: None }
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None, problem: None, shards: Default::default() }
     }
 
     /// Loads a built-in example: `facade`, `tower`, `library`, or `gridN`, the generated
@@ -381,6 +383,7 @@ impl Session {
         self.solved = None;
         self.warm = None;
         self.problem = None;
+        self.shards = Default::default();
     }
 
     fn summary(&self) -> String {

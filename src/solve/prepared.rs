@@ -1,0 +1,90 @@
+//! What the depot search starts from: every segment's local fits (a map stage, see
+//! [`super::stages`]), assembled with the common reference normals, the acceptance sites at a
+//! threshold share, the fits' badness there, the coarse samples and the signature index.
+//! Assembly is a pure function of the problem, the fits and the share, so every worker of the
+//! page that holds the same fits builds the same [`Prepared`].
+
+use glam::DVec3;
+
+use crate::geom::sampling::normal_on_side;
+use crate::io::error::Error;
+use crate::molds::{project_world, MoldType};
+use crate::problem::Problem;
+
+use super::accept::{build_sites, SegmentSites, Tolerance};
+use super::candidates::{best_fit, rate_fits, Coarse, SegmentFits, SigIndex};
+use super::depot::DepotSettings;
+use super::stages::{Done, Job, Mapper};
+use super::Progress;
+
+/// The enabled analytic types of a problem, in ladder order.
+pub fn enabled_types(problem: &Problem) -> Vec<MoldType> {
+    MoldType::ALL.into_iter().filter(|t| *t != MoldType::Custom && problem.types.iter().any(|n| n == t.name())).collect()
+}
+
+/// Everything the depot search computed, for reuse by baselines and warm starts.
+pub struct Prepared {
+    pub types: Vec<MoldType>,
+    pub sites: Vec<SegmentSites>,
+    pub tol: Tolerance,
+    pub fits: Vec<SegmentFits>,
+    pub coarse: Vec<Coarse>,
+    /// The own-fit signatures by type, for the registration pair queries.
+    pub index: SigIndex,
+    /// Per edge and sample, the common reference normal.
+    pub reference: Vec<Vec<DVec3>>,
+}
+
+/// The local fits of every segment (the `fits` map stage on `mapper`), assembled at the
+/// settings' share.
+pub async fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut dyn Progress, span: (f64, f64), mapper: &dyn Mapper) -> Result<Prepared, Error> {
+    let types = enabled_types(problem);
+    let job = Job::Fits { types: types.clone(), segments: (0..problem.layout.faces.len()).collect() };
+    let Done::Fits(fits) = mapper.map(problem, None, job, progress, span).await? else { unreachable!("a fits job returns fits") };
+    mapper.context(problem, &fits, &[settings.share, settings.candidate_share]);
+    Ok(Prepared::assemble(problem, types, fits, settings.share))
+}
+
+impl Prepared {
+    /// The local `fits` of `types` (in segment order) judged at threshold `share`: the common
+    /// reference normal at each seam sample (the mean of the two segments' best fits), the
+    /// acceptance sites, each fit's badness, the coarse samples and the signature index.
+    pub fn assemble(problem: &Problem, types: Vec<MoldType>, mut fits: Vec<SegmentFits>, share: f64) -> Prepared {
+        let tol = Tolerance::new(problem, share);
+        let reference = |e: usize, k: usize| -> DVec3 {
+            let edge = &problem.layout.edges[e];
+            let c = problem.edges[e].curve_points[k];
+            let mut sum = DVec3::ZERO;
+            for &f in &edge.faces {
+                let f = f as usize;
+                let front = normal_on_side(&problem.surface, c, problem.segments[f].fan.centre);
+                let n = match best_fit(&fits[f]) {
+                    Some(fit) => project_world(&fit.shape, &fit.motion, c).1,
+                    None => front,
+                };
+                sum += if n.dot(front) < 0.0 { -n } else { n };
+            }
+            sum.normalize_or_zero()
+        };
+        let reference: Vec<Vec<DVec3>> = crate::par::map_range(0..problem.layout.edges.len(), |e| {
+            let seam = problem.layout.edges[e].is_seam();
+            (0..problem.edges[e].curve_points.len()).map(|k| if seam { reference(e, k) } else { DVec3::Z }).collect()
+        });
+        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        rate_fits(problem, &mut fits, &sites, &tol);
+        let index = SigIndex::build(&fits, types.len());
+        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference, index }
+    }
+
+    /// The same fits judged with another threshold share (a relaxed discrete step), or at the
+    /// limits of another problem that differs from this one's at most in its kink limits (a
+    /// warm re-solve): equal to [`Prepared::assemble`] of the same fits.
+    pub fn with_share(&self, problem: &Problem, share: f64) -> Prepared {
+        let tol = Tolerance { share, ..self.tol };
+        let mut fits = self.fits.clone();
+        let reference: Vec<Vec<DVec3>> = self.reference.clone();
+        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        rate_fits(problem, &mut fits, &sites, &tol);
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference, index: self.index.clone() }
+    }
+}

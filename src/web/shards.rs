@@ -1,0 +1,255 @@
+//! One solve over the page's workers. The solving worker runs the pipeline as a future
+//! ([`run_solve`]) whose map stages go through [`WebMapper`]: a stage's items are cut into
+//! interleaved shards ([`Job::shard`]); shard 0 runs here while the others go, through the page
+//! (`www/shards.js`), to its helper workers, and the solve awaits their results and merges them
+//! in item order. Static hosts cannot send the headers that shared memory needs, so this is
+//! message passing: the jobs, the fits they are judged with ([`Context`]) and the results are
+//! postcard bytes. A helper holds the same project and builds the same problem from the same
+//! options ([`Session::shard_problem`]), keeps the fits of the solve and the prepared fits it
+//! assembles from them ([`Session::shard_context`]), and runs jobs ([`Session::shard_run`]).
+//! Every result is a pure function of the problem, the fits and the items, so the report is
+//! bit-identical to a one-worker solve and to the native CLI.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+
+use js_sys::{Array, Function, Object, Promise, Reflect, Uint8Array};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen_futures::JsFuture;
+
+use super::worker::{apply, err, problem_for, reply, JsProgress, Session, SolveOptions};
+use crate::clock::Stopwatch;
+use crate::io::error::Error;
+use crate::io::project::Project;
+use crate::problem::Problem;
+use crate::solve::candidates::SegmentFits;
+use crate::solve::prepared::Prepared;
+use crate::solve::stages::{Context, Done, Job, MapFuture, Mapper, Shard};
+use crate::solve::{self as api, Progress, Solution, Warm};
+
+/// Jobs with fewer items than this per worker run here alone: sending them costs more than
+/// they take.
+const MIN_ITEMS_PER_WORKER: usize = 4;
+
+/// The helper side's state: the fits of the solve it serves and the fits prepared from them.
+#[derive(Default)]
+pub struct ShardState {
+    /// The input with the options of the last [`Session::shard_problem`] (kink 1°): another
+    /// one drops the prepared fits.
+    options: Option<Project>,
+    context: Option<(u64, Context)>,
+    /// (context id, kink threshold bits, share bits) → prepared fits.
+    prepared: BTreeMap<(u64, u64, u64), Prepared>,
+}
+
+/// Prepared fits kept per helper (a solve needs at most three shares).
+const PREPARED_MAX: usize = 4;
+
+/// The map stages of a solve in the page: shards to `helpers` other workers through `dispatch`.
+struct WebMapper<'a> {
+    dispatch: &'a Function,
+    helpers: usize,
+    /// The id of the fits last sent ahead ([`Mapper::context`]).
+    context: Cell<u64>,
+}
+
+impl WebMapper<'_> {
+    fn call(&self, kind: &str, payload: &JsValue) -> Result<JsValue, Error> {
+        self.dispatch.call2(&JsValue::NULL, &JsValue::from_str(kind), payload).map_err(|e| Error::Usage(format!("cannot reach the page's solver workers: {}", js_message(&e))))
+    }
+}
+
+fn js_message(e: &JsValue) -> String {
+    e.dyn_ref::<js_sys::Error>().map(|e| String::from(e.message())).or_else(|| e.as_string()).unwrap_or_else(|| format!("{e:?}"))
+}
+
+impl Mapper for WebMapper<'_> {
+    fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
+        Box::pin(async move {
+            let n = (self.helpers + 1).min(job.len() / MIN_ITEMS_PER_WORKER).max(1);
+            if n == 1 {
+                return job.run_chunked(problem, prep, progress, span);
+            }
+            let context = if job.share().is_some() { self.context.get() } else { 0 };
+            let shards = Array::new();
+            for k in 1..n {
+                shards.push(&Uint8Array::from(&Shard { context, job: job.shard(k, n) }.encode()[..]));
+            }
+            // The helpers start on their shards while this worker runs shard 0.
+            let pending: Promise = self.call("jobs", &shards)?.dyn_into().map_err(|_| Error::Usage("the page's dispatch did not return a promise".into()))?;
+            let own = job.shard(0, n).run_chunked(problem, prep, progress, span)?;
+            let results = JsFuture::from(pending).await.map_err(|e| Error::Usage(format!("the {} stage failed in a solver worker: {}", job.stage(), js_message(&e))))?;
+            let results: Array = results.dyn_into().map_err(|_| Error::Usage("the page's workers returned no list of results".into()))?;
+            let mut parts = vec![own];
+            for r in results.iter() {
+                let bytes: Uint8Array = r.dyn_into().map_err(|_| Error::Usage("a solver worker returned no bytes".into()))?;
+                parts.push(Done::decode(&bytes.to_vec())?);
+            }
+            if parts.len() != n {
+                return Err(Error::Usage(format!("the page's workers returned {} of {} shards", parts.len() - 1, n - 1)));
+            }
+            Done::interleave(&job, parts)
+        })
+    }
+
+    fn context(&self, problem: &Problem, fits: &[SegmentFits], shares: &[f64]) {
+        if self.helpers == 0 {
+            return;
+        }
+        let types = crate::solve::depot::enabled_types(problem);
+        let (bytes, id) = Context::encode(&types, fits);
+        self.context.set(id);
+        let o = Object::new();
+        Reflect::set(&o, &"id".into(), &JsValue::from_str(&format!("{id:016x}"))).ok();
+        Reflect::set(&o, &"bytes".into(), &Uint8Array::from(&bytes[..])).ok();
+        Reflect::set(&o, &"shares".into(), &shares.iter().map(|s| JsValue::from_f64(*s)).collect::<Array>()).ok();
+        // A failure here shows when the jobs that need the fits are sent.
+        let _ = self.call("context", &o);
+    }
+}
+
+/// A solve taken out of its [`Session`] for [`run_solve`] (which owns it while the solve
+/// awaits its helpers) and given back by [`Session::finish_solve`].
+#[wasm_bindgen]
+pub struct SolveTask {
+    project: Project,
+    cache: Option<(Project, Problem)>,
+    warm: Option<Warm>,
+    /// Whether the session's warm state goes into this solve and its state back.
+    warm_kept: bool,
+    load_s: f64,
+    solution: Option<Solution>,
+}
+
+#[wasm_bindgen]
+impl Session {
+    /// Takes a solve of the loaded input with `options` (JSON of [`SolveOptions`]) out of the
+    /// session: its problem (built or moved to the new kink threshold here), warm state and
+    /// candidates. Run it with [`run_solve`], then give it back with [`Session::finish_solve`].
+    pub fn solve_task(&mut self, options: &str) -> Result<SolveTask, JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let mut o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        let warm_kept = o.warm;
+        let candidates = std::mem::take(&mut o.candidates);
+        apply(&mut p, o)?;
+        let clock = Stopwatch::start();
+        let mut warm = if warm_kept { self.warm.take() } else { None };
+        super::frontier::add_candidates(&mut self.problem, &p, &mut warm, candidates)?;
+        problem_for(&mut self.problem, &p)?;
+        let load_s = clock.seconds();
+        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, solution: None })
+    }
+
+    /// Gives a solved task back: the problem and warm state return to the session; returns the
+    /// reply of [`Session::solve`].
+    pub fn finish_solve(&mut self, task: SolveTask) -> Result<Object, JsError> {
+        let SolveTask { project, cache, warm, warm_kept, solution, .. } = task;
+        self.problem = cache;
+        if warm_kept {
+            self.warm = warm;
+        }
+        let sol = solution.ok_or_else(|| err("finish_solve: the task was not solved"))?;
+        let problem = &self.problem.as_ref().ok_or_else(|| err("finish_solve: the task lost its problem"))?.1;
+        let (out, sol) = reply(&project, problem, sol)?;
+        self.solved = Some((project, sol));
+        Ok(out)
+    }
+
+    /// A helper: builds (or keeps) the problem of the loaded input with `options`, as the
+    /// solving worker does for the same options.
+    pub fn shard_problem(&mut self, options: &str) -> Result<(), JsError> {
+        let mut p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        let mut o: SolveOptions = serde_json::from_str(options).map_err(|e| err(format!("solve options: {e}")))?;
+        o.candidates.clear();
+        apply(&mut p, o)?;
+        problem_for(&mut self.problem, &p)?;
+        let key = Project { thresholds: crate::io::project::Thresholds { kink_deg: 1.0, ..p.thresholds }, ..p };
+        if self.shards.options.as_ref() != Some(&key) {
+            self.shards.prepared.clear();
+            self.shards.options = Some(key);
+        }
+        Ok(())
+    }
+
+    /// A helper: keeps the fits of a solve (`bytes`, a [`Context`]) and assembles them at
+    /// each of `shares` on the current problem, ahead of the jobs that need them.
+    pub fn shard_context(&mut self, bytes: &[u8], shares: &[f64]) -> Result<(), JsError> {
+        let id = crate::io::frontier::fnv1a64(bytes);
+        if self.shards.context.as_ref().is_none_or(|(have, _)| *have != id) {
+            self.shards.context = Some((id, Context::decode(bytes).map_err(err)?));
+        }
+        for &s in shares {
+            self.prepared_at(id, s)?;
+        }
+        Ok(())
+    }
+
+    /// A helper: runs a [`Shard`] (postcard bytes) on the current problem; returns the
+    /// results' bytes ([`Done`]).
+    pub fn shard_run(&mut self, bytes: &[u8]) -> Result<Uint8Array, JsError> {
+        let shard = Shard::decode(bytes).map_err(err)?;
+        let done = match shard.job.share() {
+            None => shard.job.run_range(self.shard_problem_ref()?, None, 0..shard.job.len()),
+            Some(share) => {
+                self.prepared_at(shard.context, share)?;
+                let key = self.prepared_key(shard.context, share)?;
+                let prep = self.shards.prepared.get(&key).expect("assembled above");
+                let problem = &self.problem.as_ref().expect("checked by prepared_key").1;
+                shard.job.run_range(problem, Some(prep), 0..shard.job.len())
+            }
+        };
+        Ok(Uint8Array::from(&done.map_err(err)?.encode()[..]))
+    }
+}
+
+impl Session {
+    fn shard_problem_ref(&self) -> Result<&Problem, JsError> {
+        self.problem.as_ref().map(|(_, p)| p).ok_or_else(|| err("this solver worker has no problem for the job (shard_problem first)"))
+    }
+
+    fn prepared_key(&self, id: u64, share: f64) -> Result<(u64, u64, u64), JsError> {
+        let problem = self.shard_problem_ref()?;
+        Ok((id, problem.thresholds.kink_deg.to_bits(), share.to_bits()))
+    }
+
+    /// The fits of context `id` prepared at `share` on the current problem (assembled once).
+    fn prepared_at(&mut self, id: u64, share: f64) -> Result<(), JsError> {
+        let key = self.prepared_key(id, share)?;
+        if self.shards.prepared.contains_key(&key) {
+            return Ok(());
+        }
+        let Some((have, ctx)) = self.shards.context.as_ref().filter(|(have, _)| *have == id) else {
+            return Err(err(format!("no-context: this solver worker does not hold the fits {id:016x} the job needs")));
+        };
+        debug_assert_eq!(*have, id);
+        let problem = &self.problem.as_ref().expect("checked by prepared_key").1;
+        let prep = Prepared::assemble(problem, ctx.types.clone(), ctx.fits.clone(), share);
+        if self.shards.prepared.len() >= PREPARED_MAX {
+            self.shards.prepared.clear();
+        }
+        self.shards.prepared.insert(key, prep);
+        Ok(())
+    }
+}
+
+/// Runs a solve taken out with [`Session::solve_task`]: `progress(stage, fraction)` as for a
+/// solve; `dispatch(kind, payload)` reaches the page's helpers — `"jobs"` with a list of
+/// shards (bytes), returning a promise of their results in the same order, `"context"` with
+/// `{id, bytes, shares}`, the fits the following jobs need. `helpers`: how many workers help
+/// (0: the whole solve here). Resolves to the solved task.
+#[wasm_bindgen]
+pub async fn run_solve(mut task: SolveTask, progress: Function, dispatch: Function, helpers: usize) -> Result<SolveTask, JsError> {
+    let clock = Stopwatch::start();
+    let opts = api::Options::from_project(&task.project).map_err(err)?;
+    let mapper = WebMapper { dispatch: &dispatch, helpers, context: Cell::new(0) };
+    let mut pr = JsProgress { f: &progress, last: (String::new(), -1.0) };
+    let problem = &task.cache.as_ref().ok_or_else(|| err("run_solve: the task has no problem"))?.1;
+    let seconds = BTreeMap::from([("load".to_string(), task.load_s)]);
+    let mut sol = api::solve_problem_on(problem, &opts, &mut pr, clock, seconds, &mut task.warm, &mapper).await.map_err(err)?;
+    // The total from the start of the task, the problem's build included (as in a solve).
+    if let Some(t) = sol.report.seconds.get_mut("total") {
+        *t += task.load_s;
+    }
+    task.solution = Some(sol);
+    Ok(task)
+}

@@ -1,0 +1,108 @@
+// One solve split over workers gives the report of a one-worker solve and of the native CLI
+// with 1 and 2 threads. The worker build from dist/ is loaded in Node; a solving Session and
+// 1 or 3 helper Sessions stand in for the page's workers (www/shards.js does in the page what
+// `dispatch` does here: the helpers get the solve's options, the fits ahead of the jobs that need
+// them, and each shard, and their results go back in order). Reports are compared as JSON
+// with `seconds` left out, bit for bit. Needs `npm run build` (dist/) and cargo.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { smallInput } from '../browser/helpers.mjs';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+const pkg = path.join(root, 'dist/pkg');
+let wasm, bin, dir;
+
+before(async () => {
+  assert.ok(fs.existsSync(path.join(pkg, 'paneling_worker_bg.wasm')), 'dist/pkg missing: run `npm run build` first');
+  wasm = await import(path.join(pkg, 'paneling_worker.js'));
+  wasm.initSync({ module: fs.readFileSync(path.join(pkg, 'paneling_worker_bg.wasm')) });
+  execFileSync('cargo', ['build', '--quiet', '--bin', 'paneling'], { cwd: root, stdio: ['ignore', 'inherit', 'inherit'] });
+  bin = path.join(process.env.CARGO_TARGET_DIR ?? path.join(root, 'target'), 'debug', 'paneling');
+  dir = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-shards-'));
+});
+after(() => { if (dir) fs.rmSync(dir, { recursive: true, force: true }); });
+
+const native = (...args) => execFileSync(bin, args, { cwd: dir, stdio: ['ignore', 'ignore', 'pipe'] });
+
+/// The report's JSON text without its `seconds` (the only part that may differ).
+const canonical = (report) => JSON.stringify(report, (k, v) => (k === 'seconds' ? undefined : v));
+
+/// `workers` Sessions with `load(session)` applied; returns {solve(options) → report, stats}.
+function pool(workers, load) {
+  const [main, ...helpers] = Array.from({ length: workers }, () => { const s = new wasm.Session(); load(s); return s; });
+  const stats = { jobs: 0, shards: 0, contexts: 0 };
+  const dispatch = (kind, payload) => {
+    if (kind === 'context') {
+      stats.contexts++;
+      for (const h of helpers) h.shard_context(new Uint8Array(payload.bytes), new Float64Array(payload.shares));
+      return undefined;
+    }
+    stats.jobs++;
+    stats.shards += payload.length;
+    // Answered later, as the page's messages are.
+    return new Promise((resolve) => setImmediate(() => resolve([...payload].map((b, i) => helpers[i % helpers.length].shard_run(b)))));
+  };
+  return {
+    stats,
+    async solve(options = {}) {
+      for (const h of helpers) h.shard_problem(JSON.stringify(options));
+      const task = main.solve_task(JSON.stringify(options));
+      const done = await wasm.run_solve(task, () => {}, dispatch, helpers.length);
+      return JSON.parse(new TextDecoder().decode(main.finish_solve(done).report));
+    },
+    free() { for (const s of [main, ...helpers]) s.free(); },
+  };
+}
+
+async function solveOn(workers, load, runs) {
+  const p = pool(workers, load);
+  try {
+    const out = [];
+    for (const o of runs) out.push(canonical(await p.solve(o)));
+    return { reports: out, stats: p.stats };
+  } finally {
+    p.free();
+  }
+}
+
+test('a small patch: 1, 2 and 4 workers and the CLI with 1 and 2 threads give one report', async () => {
+  const { surface, layout } = smallInput(6, 4);
+  fs.writeFileSync(path.join(dir, 'patch.obj'), surface);
+  fs.writeFileSync(path.join(dir, 'patch-layout.obj'), layout);
+  const load = (s) => { s.add_file('patch.obj', Buffer.from(surface)); s.add_file('patch-layout.obj', Buffer.from(layout)); s.load_files('patch.obj', undefined); };
+  const nat = [1, 2].map((t) => {
+    native('--threads', String(t), 'solve', '--surface', 'patch.obj', '--layout', 'patch-layout.obj', '--seed', '7', '--out', `patch-${t}.json`);
+    return canonical(JSON.parse(fs.readFileSync(path.join(dir, `patch-${t}.json`), 'utf8')));
+  });
+  assert.equal(nat[0], nat[1], 'the CLI with 1 and 2 threads');
+  for (const workers of [1, 2, 4]) {
+    const { reports, stats } = await solveOn(workers, load, [{ seed: 7 }]);
+    assert.equal(reports[0], nat[0], `${workers} worker(s) against the CLI`);
+    // 24 segments: the fits are split; stages of a few items stay on the solving worker.
+    if (workers > 1) assert.ok(stats.jobs >= 1 && stats.shards >= workers - 1, `the solve was split (${JSON.stringify(stats)})`);
+  }
+});
+
+test('facade, cold and warm (kink 1° → 1.5°): 1, 2 and 4 workers and the CLI give one report', async () => {
+  native('example', 'facade', '--out', 'facade');
+  const nat = [1, 2].map((t) => {
+    native('--threads', String(t), 'solve', 'facade/project.paneling.json', '--out', `facade-${t}.json`);
+    return canonical(JSON.parse(fs.readFileSync(path.join(dir, `facade-${t}.json`), 'utf8')));
+  });
+  assert.equal(nat[0], nat[1], 'the CLI with 1 and 2 threads');
+  const load = (s) => s.load_example('facade');
+  const runs = [{}, { kink_deg: 1.5, warm: true }];
+  const one = await solveOn(1, load, runs);
+  assert.equal(one.reports[0], nat[0], 'one worker against the CLI');
+  for (const workers of [2, 4]) {
+    const { reports, stats } = await solveOn(workers, load, runs);
+    assert.equal(reports[0], nat[0], `${workers} workers, cold, against the CLI`);
+    assert.equal(reports[1], one.reports[1], `${workers} workers, warm re-solve, against one worker`);
+    assert.ok(stats.contexts >= 2 && stats.shards >= 3 * (workers - 1), `fits, coverage and refits went to the helpers (${JSON.stringify(stats)})`);
+  }
+});
