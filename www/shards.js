@@ -25,7 +25,7 @@ export class ShardPool {
     this.helpers = Array.from({ length: size }, () => ({ w: spawn(), gen: -1, options: null, context: null, chain: Promise.resolve() }));
     this.options = null;   // the current solve's options (JSON text)
     this.context = null;   // its fits: {id, bytes, shares}
-    this.stats = { jobs: 0, retries: 0 };
+    this.stats = { jobs: 0, retries: 0, running: 0 };
     this.epoch = 0;        // bumped by cancel(): shards of a cancelled solve are not rerun
   }
 
@@ -98,7 +98,12 @@ export class ShardPool {
     try {
       return await this.enqueue(h, async () => {
         await this.prime(h);
-        return (await h.w.request({ type: 'shard-run', job })).result;
+        this.stats.running++;
+        try {
+          return (await h.w.request({ type: 'shard-run', job })).result;
+        } finally {
+          this.stats.running--;
+        }
       });
     } catch (e) {
       const lost = /^no-context/.test(e?.message ?? '');
