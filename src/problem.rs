@@ -180,23 +180,19 @@ impl Problem {
             }
         }
         let n = p.seam_samples;
-        let edges: Vec<SeamSite> = layout
-            .edges
-            .iter()
-            .enumerate()
-            .map(|(e, edge)| {
-                let [a, b] = edge.vertices.map(|i| layout.vertices[i as usize]);
-                let curve_points = edge_curve_points(&surface, a, b, n);
-                let normals = curve_points.iter().map(|&c| surface.closest(c).normal).collect();
-                SeamSite { edge: e, curve_points, normals }
-            })
-            .collect();
+        // Edges and segments are sampled in parallel (`par`, in item order).
+        let edges: Vec<SeamSite> = crate::par::map_range(0..layout.edges.len(), |e| {
+            let [a, b] = layout.edges[e].vertices.map(|i| layout.vertices[i as usize]);
+            let curve_points = edge_curve_points(&surface, a, b, n);
+            let normals = curve_points.iter().map(|&c| surface.closest(c).normal).collect();
+            SeamSite { edge: e, curve_points, normals }
+        });
         if let Some(a) = p.sharp_auto_deg {
             let cps: Vec<Vec<DVec3>> = edges.iter().map(|e| e.curve_points.clone()).collect();
             crate::quality::sharp::detect(&surface, &mut layout, &cps, a, metres_per_unit);
         }
-        let segments = (0..layout.faces.len())
-            .map(|f| {
+        let layout = layout;
+        let segments = crate::par::map_range(0..layout.faces.len(), |f| {
                 let fan = Fan::new(&surface, &layout, f);
                 let m = fan.resolution_for(INTERIOR_TARGET);
                 let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest_smooth(x).point).collect();
@@ -214,8 +210,7 @@ impl Problem {
                 }
                 let centre_normal = surface.closest(fan.centre).normal;
                 SegmentSamples { points, normals, interior, off_f, fan, fan_resolution: m, centre_normal }
-            })
-            .collect();
+            });
         Ok(Problem {
             units: p.units.clone(),
             metres_per_unit,

@@ -209,9 +209,15 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mut ev = Evaluation::default();
     let mut violations = 0usize;
     let mut bad_panels = vec![false; np];
-    for (e, edge) in problem.layout.seams() {
+    // Every seam sample measured in parallel (`par`, in seam order), then gathered in order.
+    let seams: Vec<(usize, &crate::geom::layout::Edge)> = problem.layout.seams().collect();
+    let measured = crate::par::map(&seams, |&(e, edge)| {
         let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
-        let n = problem.edges[e].curve_points.len();
+        (0..problem.edges[e].curve_points.len()).map(|k| SampleMeasure::new(problem, sol, e, k, fi, fj)).collect::<Vec<_>>()
+    });
+    for (&(e, edge), measures) in seams.iter().zip(measured) {
+        let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
+        let n = measures.len();
         let mut s = SeamEval {
             edge: e,
             vertices: edge.vertices,
@@ -228,8 +234,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         };
         let custom_pair = sol.panel_kind(fi) == MoldType::Custom && sol.panel_kind(fj) == MoldType::Custom;
         let mut worst_custom_kink: f64 = 0.0;
-        for k in 0..n {
-            let sm = SampleMeasure::new(problem, sol, e, k, fi, fj);
+        for sm in measures {
             let SampleMeasure { c, pi, pj, div, kink, dev: [dev_c, dev_i, dev_j], kink_limit: limit, div_tol, dev_tol, bad_kink } = sm;
             if sm.violates() {
                 violations += 1;
@@ -268,8 +273,12 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         }
         ev.seams.push(s);
     }
-    // Boundary edges and interiors: deviation only.
-    for (i, pe) in panels.iter_mut().enumerate() {
+    // Boundary edges and interiors: deviation only; panels in parallel (`par`), gathered in
+    // panel order.
+    let per_panel = crate::par::map_range(0..np, |i| {
+        let mut pe = panels[i].clone();
+        let mut violations = 0usize;
+        let mut bad = false;
         let seg = &problem.segments[sol.panels[i].segment];
         let dev_tol = problem.segment_deviation_limit_mm(sol.panels[i].segment);
         for (&q, off) in seg.points[..seg.interior].iter().zip(&seg.off_f) {
@@ -284,7 +293,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
             let dev = problem.surface.distance(p) / mm;
             if dev > dev_tol + TINY {
                 violations += 1;
-                bad_panels[i] = true;
+                bad = true;
             }
             pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
         }
@@ -298,14 +307,20 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 let dev_tol = problem.deviation_limit_mm(e as usize, k);
                 if dev > dev_tol + TINY {
                     violations += 1;
-                    bad_panels[i] = true;
+                    bad = true;
                 }
                 pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
             }
         }
-        ev.max_deviation_mm = ev.max_deviation_mm.max(pe.max_deviation_mm);
         let (v, t) = sol.panel_mesh(problem, i, MESH_RESOLUTION);
         pe.area_m2 = mesh_area(&v, &t) * problem.metres_per_unit * problem.metres_per_unit;
+        (pe, violations, bad)
+    });
+    for (i, (pe, v, bad)) in per_panel.into_iter().enumerate() {
+        ev.max_deviation_mm = ev.max_deviation_mm.max(pe.max_deviation_mm);
+        violations += v;
+        bad_panels[i] |= bad;
+        panels[i] = pe;
     }
     ev.panels = panels;
     ev.violations = violations;

@@ -50,51 +50,79 @@ impl Tolerance {
     }
 }
 
-/// Builds every segment's acceptance samples. `reference(e, k)` gives the common reference
-/// normal at sample k of seam e (e.g. the mean of the two segments' best local fits). The
-/// allowances leave room for a custom neighbour: a custom panel is F itself, whose facets lie
-/// `sag` from the smooth curve point and whose normal differs from the reference by some angle.
-pub fn build_sites(problem: &Problem, tol: &Tolerance, reference: &(dyn Fn(usize, usize) -> DVec3 + Sync)) -> Vec<SegmentSites> {
-    // Per edge sample: (reference normal, kink allowance, divergence allowance); edges mapped
-    // in parallel (`par`, in edge order).
-    let per_edge: Vec<Vec<(DVec3, f64, f64)>> = crate::par::map_range(0..problem.layout.edges.len(), |e| {
-            let edge = &problem.layout.edges[e];
-            problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
-                if !edge.is_seam() {
-                    return (DVec3::Z, f64::INFINITY, problem.deviation_limit(e, k));
-                }
-                let delta = problem.divergence_limit(e, k);
-                let sag = problem.surface.distance(c);
-                // Room for a custom neighbour where one can fit at all (where F's facets alone
-                // break the threshold, a custom neighbour is hopeless and not planned for).
-                let room = |share_limit: f64, used: f64, limit: f64| if used < limit { share_limit.min(limit - used) } else { share_limit };
-                let div = room(tol.share * delta, sag, delta);
-                if edge.sharp.is_some() {
-                    return (DVec3::Z, f64::INFINITY, div);
-                }
-                let r = reference(e, k);
-                let limit = problem.kink_limit(e, k).to_radians();
-                // The custom panel's normal exactly as the evaluation takes it: at F's closest
-                // point to the curve point (see `Paneling::project`).
-                let foot = problem.surface.closest(c).point;
-                let custom_angle = edge.faces.iter().map(|&f| {
-                    let n = normal_on_side(&problem.surface, foot, problem.segments[f as usize].fan.centre);
-                    m::atan2(n.cross(r).length(), n.dot(r))
-                }).fold(0.0, f64::max);
-                (r, room(tol.share * limit, custom_angle, limit), div)
-            }).collect()
-        });
-    crate::par::map_range(0..problem.layout.faces.len(), |f| {
-            let mut samples = Vec::new();
-            for &e in &problem.layout.face_edges[f] {
-                let e = e as usize;
-                for (k, &c) in problem.edges[e].curve_points.iter().enumerate() {
-                    let (normal, kink_allow, div_allow) = per_edge[e][k];
-                    samples.push(SiteSample { point: c, normal, kink_allow, div_allow });
-                }
+/// What the acceptance allowances of a seam sample take from F and the common reference
+/// normal, whatever the threshold share and kink limit: F's sag from the curve point, the
+/// reference normal and the angle of a custom panel's normal to it (boundary samples: zeros).
+/// Computed once per set of fits ([`site_geometry`]); [`build_sites`] is arithmetic on it.
+#[derive(Debug, Clone, Copy)]
+pub struct SiteGeometry {
+    pub sag: f64,
+    pub normal: DVec3,
+    pub custom_angle: f64,
+}
+
+/// Every edge sample's [`SiteGeometry`]. `reference(e, k)` gives the common reference normal
+/// at sample k of seam e (e.g. the mean of the two segments' best local fits). Edges mapped in
+/// parallel (`par`, in edge order).
+pub fn site_geometry(problem: &Problem, reference: &(dyn Fn(usize, usize) -> DVec3 + Sync)) -> Vec<Vec<SiteGeometry>> {
+    crate::par::map_range(0..problem.layout.edges.len(), |e| {
+        let edge = &problem.layout.edges[e];
+        problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
+            if !edge.is_seam() {
+                return SiteGeometry { sag: 0.0, normal: DVec3::Z, custom_angle: 0.0 };
             }
-            SegmentSites { samples, deviation_allow: problem.segment_deviation_limit(f) }
-        })
+            let sag = problem.surface.distance(c);
+            if edge.sharp.is_some() {
+                return SiteGeometry { sag, normal: DVec3::Z, custom_angle: 0.0 };
+            }
+            let r = reference(e, k);
+            // The custom panel's normal exactly as the evaluation takes it: at F's closest
+            // point to the curve point (see `Paneling::project`).
+            let foot = problem.surface.closest(c).point;
+            let custom_angle = edge.faces.iter().map(|&f| {
+                let n = normal_on_side(&problem.surface, foot, problem.segments[f as usize].fan.centre);
+                m::atan2(n.cross(r).length(), n.dot(r))
+            }).fold(0.0, f64::max);
+            SiteGeometry { sag, normal: r, custom_angle }
+        }).collect()
+    })
+}
+
+/// Builds every segment's acceptance samples at `tol`'s share from the edge samples'
+/// `geometry`. The allowances leave room for a custom neighbour: a custom panel is F itself,
+/// whose facets lie `sag` from the smooth curve point and whose normal differs from the
+/// reference by some angle.
+pub fn build_sites(problem: &Problem, tol: &Tolerance, geometry: &[Vec<SiteGeometry>]) -> Vec<SegmentSites> {
+    // Room for a custom neighbour where one can fit at all (where F's facets alone break the
+    // threshold, a custom neighbour is hopeless and not planned for).
+    let room = |share_limit: f64, used: f64, limit: f64| if used < limit { share_limit.min(limit - used) } else { share_limit };
+    // Per edge sample: (reference normal, kink allowance, divergence allowance).
+    let per_edge: Vec<Vec<(DVec3, f64, f64)>> = (0..problem.layout.edges.len()).map(|e| {
+        let edge = &problem.layout.edges[e];
+        geometry[e].iter().enumerate().map(|(k, g)| {
+            if !edge.is_seam() {
+                return (DVec3::Z, f64::INFINITY, problem.deviation_limit(e, k));
+            }
+            let delta = problem.divergence_limit(e, k);
+            let div = room(tol.share * delta, g.sag, delta);
+            if edge.sharp.is_some() {
+                return (DVec3::Z, f64::INFINITY, div);
+            }
+            let limit = problem.kink_limit(e, k).to_radians();
+            (g.normal, room(tol.share * limit, g.custom_angle, limit), div)
+        }).collect()
+    }).collect();
+    crate::par::map_range(0..problem.layout.faces.len(), |f| {
+        let mut samples = Vec::new();
+        for &e in &problem.layout.face_edges[f] {
+            let e = e as usize;
+            for (k, &c) in problem.edges[e].curve_points.iter().enumerate() {
+                let (normal, kink_allow, div_allow) = per_edge[e][k];
+                samples.push(SiteSample { point: c, normal, kink_allow, div_allow });
+            }
+        }
+        SegmentSites { samples, deviation_allow: problem.segment_deviation_limit(f) }
+    })
 }
 
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all

@@ -4,7 +4,7 @@
 //! so an exact single-mold surface gets its one mold), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, LocalFrame, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -14,7 +14,7 @@ use crate::clock::Stopwatch;
 
 use super::candidates::{coverage, dedup_candidates, samples, Candidate};
 use super::discrete::{self, Assignment, Instance};
-use super::stages::{CoverItem, Done, Job, Mapper, RefitItem};
+use super::stages::{Cover, CoverItem, Done, Job, Mapper, RefitItem};
 use super::Progress;
 
 pub use super::prepared::{enabled_types, prepare, Prepared};
@@ -179,9 +179,66 @@ fn judged(problem: &Problem, prep: &Prepared, c: &Candidate) -> Option<Candidate
 /// [`coverage`]).
 async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings, progress: &mut dyn Progress, mapper: &dyn Mapper) -> Result<Vec<Candidate>, Error> {
     let delta = problem.divergence_tol();
+    let nt = prep.types.len();
+    let curved = |ti: usize| prep.types[ti] != MoldType::Plane;
+    let trial_ok = if settings.strict_trials { settings.share / prep.tol.share } else { 1.0 };
+    // The kept fit's panel frame in mold coordinates (see `coverage`).
+    let anchor = |ti: usize, f: usize| Some(prep.fits[f].frames[ti]?.moved(&prep.fits[f].fits[ti].as_ref()?.motion.inverse()));
+    let job = |items: Vec<CoverItem>| Job::Coverage { share: prep.tol.share, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs, trial_ok, items };
+    // The kept candidates of every curved type, registered in one map stage.
+    let kept: Vec<Vec<(usize, Shape, [f64; 6])>> = (0..nt).map(|ti| if curved(ti) { dedup_candidates(&prep.fits, ti, settings.merge_radius * delta) } else { Vec::new() }).collect();
+    let items = kept.iter().enumerate().flat_map(|(ti, k)| k.iter().map(move |(f, shape, sig)| CoverItem { type_index: ti, shape: shape.clone(), sig: *sig, anchor: anchor(ti, *f) })).collect();
+    let Done::Coverage(covers) = mapper.map(problem, Some(prep), job(items), progress, (0.4, 0.65)).await? else { unreachable!("a coverage job returns coverages") };
+    let mut covers = covers.into_iter();
+    let kept_covers: Vec<Vec<Vec<Cover>>> = kept.iter().map(|k| covers.by_ref().take(k.len()).collect()).collect();
+    // A segment whose own fit is acceptable but that no kept candidate covers (it was merged
+    // into a neighbour in signature space that does not fit it) gets its own, in segment
+    // order, where the own fits taken before did not cover it. Registered in rounds (map stages)
+    // of the next `mapper.width()` still uncovered segments of each type: a segment that an
+    // earlier one of its round turns out to cover is skipped, as if never registered.
+    let mut covered: Vec<Vec<bool>> = (0..nt).map(|ti| {
+        let mut c = vec![false; prep.fits.len()];
+        for (f, _, b) in kept_covers[ti].iter().flatten() {
+            c[*f] |= *b <= 1.0;
+        }
+        c
+    }).collect();
+    let own_fit = |ti: usize, f: usize| prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
+    let mut next = vec![0usize; nt];
+    let mut own: Vec<Vec<Candidate>> = vec![Vec::new(); nt];
+    loop {
+        let mut round: Vec<(usize, usize)> = Vec::new();
+        for ti in (0..nt).filter(|&ti| curved(ti)) {
+            let mut taken = 0;
+            while next[ti] < prep.fits.len() && taken < mapper.width() {
+                let f = next[ti];
+                next[ti] += 1;
+                if !covered[ti][f] && prep.fits[f].bad[ti] <= 1.0 {
+                    round.push((ti, f));
+                    taken += 1;
+                }
+            }
+        }
+        if round.is_empty() {
+            break;
+        }
+        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: anchor(ti, f) }).collect();
+        let Done::Coverage(round_covers) = mapper.map(problem, Some(prep), job(items), progress, (0.65, 0.7)).await? else { unreachable!("a coverage job returns coverages") };
+        for ((ti, f), covers) in round.into_iter().zip(round_covers) {
+            if covered[ti][f] {
+                continue;
+            }
+            for (g, _, b) in &covers {
+                covered[ti][*g] |= *b <= 1.0;
+            }
+            if covers.iter().any(|(_, _, b)| *b <= 1.0) {
+                own[ti].push(Candidate { shape: own_fit(ti, f).shape.clone(), type_index: ti, sig: prep.fits[f].sigs[ti], covers });
+            }
+        }
+    }
     let mut cands: Vec<Candidate> = Vec::new();
-    for (ti, &t) in prep.types.iter().enumerate() {
-        if t == MoldType::Plane {
+    for (ti, (kept, kept_covers)) in kept.into_iter().zip(kept_covers).enumerate() {
+        if !curved(ti) {
             // One flat bed: it covers every segment whose own plane fit is acceptable.
             let covers = (0..prep.fits.len())
                 .filter_map(|f| prep.fits[f].fits[ti].as_ref().map(|fit| (f, fit.motion, prep.fits[f].bad[ti])))
@@ -189,39 +246,12 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
             cands.push(Candidate { shape: Shape::new(MoldType::Plane, &[]), type_index: ti, sig: [0.0; 6], covers });
             continue;
         }
-        let kept = dedup_candidates(&prep.fits, ti, settings.merge_radius * delta);
-        let n = kept.len();
-        let mut covered = vec![false; prep.fits.len()];
-        let trial_ok = if settings.strict_trials { settings.share / prep.tol.share } else { 1.0 };
-        // The kept fit's panel frame in mold coordinates (see `coverage`).
-        let anchor = |f: usize| Some(prep.fits[f].frames[ti]?.moved(&prep.fits[f].fits[ti].as_ref()?.motion.inverse()));
-        let cover = |shape: &Shape, sig: &[f64; 6], anchor: Option<LocalFrame>| coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, shape, sig, anchor.as_ref(), settings.pair_radius * delta, settings.max_pairs, &prep.coarse, &prep.index, trial_ok);
-        let add = |shape: Shape, sig: [f64; 6], covers: Vec<_>, cands: &mut Vec<Candidate>, covered: &mut Vec<bool>| {
-            for (f, _, b) in &covers {
-                covered[*f] |= *b <= 1.0;
-            }
+        for ((_, shape, sig), covers) in kept.into_iter().zip(kept_covers) {
             if covers.iter().any(|(_, _, b)| *b <= 1.0) {
                 cands.push(Candidate { shape, type_index: ti, sig, covers });
             }
-        };
-        // The kept candidates' coverages (a map stage), added in candidate order.
-        let items: Vec<CoverItem> = kept.iter().map(|(f, shape, sig)| CoverItem { shape: shape.clone(), sig: *sig, anchor: anchor(*f) }).collect();
-        let job = Job::Coverage { share: prep.tol.share, type_index: ti, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs, trial_ok, items };
-        let span = |k: f64| 0.4 + 0.3 * (ti as f64 + k) / prep.types.len() as f64;
-        let Done::Coverage(covers) = mapper.map(problem, Some(prep), job, progress, (span(0.0), span(1.0))).await? else { unreachable!("a coverage job returns coverages") };
-        debug_assert_eq!(covers.len(), n);
-        for ((_, shape, sig), covers) in kept.into_iter().zip(covers) {
-            add(shape, sig, covers, &mut cands, &mut covered);
         }
-        // A segment whose own fit is acceptable but that no kept candidate covers (it was
-        // merged into a neighbour in signature space that does not fit it) gets its own.
-        for f in 0..prep.fits.len() {
-            if !covered[f] && prep.fits[f].bad[ti] <= 1.0 {
-                let fit = prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
-                let covers = cover(&fit.shape, &prep.fits[f].sigs[ti], anchor(f));
-                add(fit.shape.clone(), prep.fits[f].sigs[ti], covers, &mut cands, &mut covered);
-            }
-        }
+        cands.append(&mut own[ti]);
     }
     Ok(cands)
 }

@@ -11,7 +11,7 @@ use crate::io::error::Error;
 use crate::molds::{project_world, MoldType};
 use crate::problem::Problem;
 
-use super::accept::{build_sites, SegmentSites, Tolerance};
+use super::accept::{build_sites, site_geometry, SegmentSites, SiteGeometry, Tolerance};
 use super::candidates::{best_fit, rate_fits, Coarse, SegmentFits, SigIndex};
 use super::depot::DepotSettings;
 use super::stages::{Done, Job, Mapper};
@@ -31,8 +31,8 @@ pub struct Prepared {
     pub coarse: Vec<Coarse>,
     /// The own-fit signatures by type, for the registration pair queries.
     pub index: SigIndex,
-    /// Per edge and sample, the common reference normal.
-    pub reference: Vec<Vec<DVec3>>,
+    /// Per edge and sample, the common reference normal and what the sites take from F.
+    pub geometry: Vec<Vec<SiteGeometry>>,
 }
 
 /// The local fits of every segment (the `fits` map stage on `mapper`), assembled at the
@@ -66,14 +66,11 @@ impl Prepared {
             }
             sum.normalize_or_zero()
         };
-        let reference: Vec<Vec<DVec3>> = crate::par::map_range(0..problem.layout.edges.len(), |e| {
-            let seam = problem.layout.edges[e].is_seam();
-            (0..problem.edges[e].curve_points.len()).map(|k| if seam { reference(e, k) } else { DVec3::Z }).collect()
-        });
-        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        let geometry = site_geometry(problem, &reference);
+        let sites = build_sites(problem, &tol, &geometry);
         rate_fits(problem, &mut fits, &sites, &tol);
         let index = SigIndex::build(&fits, types.len());
-        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), reference, index }
+        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index }
     }
 
     /// The same fits judged with another threshold share (a relaxed discrete step), or at the
@@ -82,9 +79,8 @@ impl Prepared {
     pub fn with_share(&self, problem: &Problem, share: f64) -> Prepared {
         let tol = Tolerance { share, ..self.tol };
         let mut fits = self.fits.clone();
-        let reference: Vec<Vec<DVec3>> = self.reference.clone();
-        let sites = build_sites(problem, &tol, &|e, k| reference[e][k]);
+        let sites = build_sites(problem, &tol, &self.geometry);
         rate_fits(problem, &mut fits, &sites, &tol);
-        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), reference, index: self.index.clone() }
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), geometry: self.geometry.clone(), index: self.index.clone() }
     }
 }

@@ -24,10 +24,11 @@ use super::candidates::{coverage, segment_fits, Candidate, SegmentFits};
 use super::prepared::Prepared;
 use super::Progress;
 
-/// A candidate mold to register: its shape, signature and the anchor frame its trial
-/// placements start from (see [`coverage`]).
+/// A candidate mold to register: its type index, shape, signature and the anchor frame its
+/// trial placements start from (see [`coverage`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CoverItem {
+    pub type_index: usize,
     pub shape: Shape,
     pub sig: [f64; 6],
     pub anchor: Option<LocalFrame>,
@@ -51,9 +52,8 @@ pub type Cover = (usize, Motion, f64);
 pub enum Job {
     /// The local fits of `types` to each of `segments`.
     Fits { types: Vec<MoldType>, segments: Vec<usize> },
-    /// The registrations of each candidate of type `type_index`, judged at the fits prepared
-    /// at `share`.
-    Coverage { share: f64, type_index: usize, radius: f64, max_pairs: usize, trial_ok: f64, items: Vec<CoverItem> },
+    /// The registrations of each candidate, judged at the fits prepared at `share`.
+    Coverage { share: f64, radius: f64, max_pairs: usize, trial_ok: f64, items: Vec<CoverItem> },
     /// Each trial refitted and registered at the fits prepared at `share`.
     Refit { share: f64, radius: f64, max_pairs: usize, items: Vec<RefitItem> },
 }
@@ -96,12 +96,14 @@ impl Job {
         }
     }
 
-    /// Items per thread between two progress reports (and cancellation checks) of [`Local`].
+    /// Items per thread between two progress reports (and cancellation checks) of [`Local`]:
+    /// each chunk ends in a barrier where the threads wait for the slowest item, so chunks are
+    /// long; a round's refit trials (a few dozen, some far longer than others) go as one.
     fn chunk(&self) -> usize {
         match self {
-            Job::Fits { .. } => 16,
-            Job::Coverage { .. } => 8,
-            Job::Refit { .. } => 4,
+            Job::Fits { .. } => 64,
+            Job::Coverage { .. } => 32,
+            Job::Refit { items, .. } => items.len().max(1),
         }
     }
 
@@ -111,8 +113,8 @@ impl Job {
         let pick = |len: usize| (k..len).step_by(n.max(1));
         match self {
             Job::Fits { types, segments } => Job::Fits { types: types.clone(), segments: pick(segments.len()).map(|i| segments[i]).collect() },
-            Job::Coverage { share, type_index, radius, max_pairs, trial_ok, items } => Job::Coverage {
-                share: *share, type_index: *type_index, radius: *radius, max_pairs: *max_pairs, trial_ok: *trial_ok,
+            Job::Coverage { share, radius, max_pairs, trial_ok, items } => Job::Coverage {
+                share: *share, radius: *radius, max_pairs: *max_pairs, trial_ok: *trial_ok,
                 items: pick(items.len()).map(|i| items[i].clone()).collect(),
             },
             Job::Refit { share, radius, max_pairs, items } => Job::Refit {
@@ -128,11 +130,11 @@ impl Job {
         let need = || prep.ok_or_else(|| Error::Usage(format!("the {} stage needs the prepared fits", self.stage())));
         Ok(match self {
             Job::Fits { types, segments } => Done::Fits(crate::par::map_range(range, |i| segment_fits(problem, types, segments[i]))),
-            Job::Coverage { type_index, radius, max_pairs, trial_ok, items, .. } => {
+            Job::Coverage { radius, max_pairs, trial_ok, items, .. } => {
                 let prep = need()?;
                 Done::Coverage(crate::par::map_range(range, |i| {
                     let c = &items[i];
-                    coverage(problem, &prep.fits, &prep.sites, &prep.tol, *type_index, &c.shape, &c.sig, c.anchor.as_ref(), *radius, *max_pairs, &prep.coarse, &prep.index, *trial_ok)
+                    coverage(problem, &prep.fits, &prep.sites, &prep.tol, c.type_index, &c.shape, &c.sig, c.anchor.as_ref(), *radius, *max_pairs, &prep.coarse, &prep.index, *trial_ok)
                 }))
             }
             Job::Refit { radius, max_pairs, items, .. } => {
@@ -279,6 +281,10 @@ pub trait Mapper {
     /// Progress over `span`.
     fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a>;
 
+    /// How many items run at once (threads or workers): the depot registers its own-fit
+    /// fallbacks in rounds of this many per type.
+    fn width(&self) -> usize;
+
     /// The local fits the coming jobs are judged with (`shares`: the shares they will be
     /// prepared at): a mapper that runs jobs elsewhere sends them ahead. Nothing for [`Local`].
     fn context(&self, _problem: &Problem, _fits: &[SegmentFits], _shares: &[f64]) {}
@@ -288,6 +294,10 @@ pub trait Mapper {
 pub struct Local;
 
 impl Mapper for Local {
+    fn width(&self) -> usize {
+        crate::par::threads()
+    }
+
     fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
         Box::pin(async move { job.run_chunked(problem, prep, progress, span) })
     }

@@ -64,6 +64,10 @@ fn js_message(e: &JsValue) -> String {
 }
 
 impl Mapper for WebMapper<'_> {
+    fn width(&self) -> usize {
+        self.helpers + 1
+    }
+
     fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
         Box::pin(async move {
             let n = (self.helpers + 1).min(job.len() / MIN_ITEMS_PER_WORKER).max(1);

@@ -1,0 +1,96 @@
+// One solve over the page's workers, measured in headless Chromium (WebGL2): for each example
+// and worker count (?workers=N), fresh page loads in rounds that alternate the counts (so that
+// the machine's load drifts over all of them alike). Per load: the first paneling on screen
+// (`metrics().firstPaneling`, ms since navigation start), the opening solve in the worker and
+// its report's stage seconds, then a warm re-solve after a kink change (kink × 1.5) timed from
+// `solve()` to its result on screen. Prints every run and the medians as `# ` lines, and the
+// ratio of each worker count's median solve to one worker's.
+//
+//   node scripts/bench-split.mjs [--examples facade,library] [--workers 1,2] [--runs 5] [--json out.json]
+//
+// After `bash scripts/build.sh` (serves dist/, or $PANELING_DIST).
+import fs from 'node:fs';
+import { serve, launch, openPage, waitState } from '../tests/browser/helpers.mjs';
+import { median } from './first-paneling.mjs';
+
+const STAGES = ['load', 'fit', 'register', 'judge', 'discrete', 'refit', 'continuous', 'guarantee', 'verify'];
+
+function parse(argv) {
+  const o = { examples: ['facade', 'library'], workers: [1, 2], runs: 5, json: null };
+  const usage = 'usage: node scripts/bench-split.mjs [--examples facade,library] [--workers 1,2] [--runs 5] [--json out.json]';
+  for (let i = 0; i < argv.length; i++) {
+    const v = () => { if (i + 1 >= argv.length) throw new Error(`${argv[i]} needs a value\n${usage}`); return argv[++i]; };
+    switch (argv[i]) {
+      case '--examples': o.examples = v().split(','); break;
+      case '--workers': o.workers = v().split(',').map(Number); break;
+      case '--runs': o.runs = Number(v()); break;
+      case '--json': o.json = v(); break;
+      default: throw new Error(`unknown argument ${argv[i]}\n${usage}`);
+    }
+  }
+  if (!(Number.isInteger(o.runs) && o.runs >= 1)) throw new Error('--runs must be a whole number ≥ 1');
+  if (o.workers.some((w) => !(Number.isInteger(w) && w >= 1))) throw new Error('--workers must be whole numbers ≥ 1');
+  return o;
+}
+
+/// One fresh load of `example` on `workers` workers.
+async function once(browser, srv, example, workers) {
+  const { page, context, log } = await openPage(browser, srv, 'webgl2', `example=${example}&fresh&workers=${workers}`);
+  try {
+    await waitState(page, 'done,error');
+    await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
+    const first = await page.evaluate(() => {
+      const m = window.paneling.metrics();
+      return { firstPaneling: m.firstPaneling, solve: m.solves[0], workers: m.workers, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
+    });
+    if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
+    const warm = await page.evaluate(async (kink) => {
+      const t0 = performance.now();
+      await window.paneling.solve({ kink_deg: kink });
+      const ms = performance.now() - t0;
+      const m = window.paneling.metrics();
+      return { ms, worker: m.solves.at(-1), seconds: window.paneling.report().seconds };
+    }, first.kink * 1.5);
+    if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
+    return { ...first, warm };
+  } finally {
+    await context.close();
+  }
+}
+
+const s = (ms) => (ms / 1000).toFixed(2);
+
+async function main() {
+  const o = parse(process.argv.slice(2));
+  const srv = await serve('/app/');
+  const browser = await launch('webgl2');
+  const results = {};
+  try {
+    for (const example of o.examples) {
+      results[example] = Object.fromEntries(o.workers.map((w) => [w, []]));
+      for (let r = 0; r < o.runs; r++) {
+        for (const w of o.workers) {
+          const x = await once(browser, srv, example, w);
+          results[example][w].push(x);
+          console.log(`# ${example}, ${w} worker(s), run ${r + 1}: first paneling ${s(x.firstPaneling)} s, solve ${s(x.solve)} s (cost ${x.cost.toFixed(1)}), warm re-solve ${s(x.warm.ms)} s on screen (${s(x.warm.worker)} s in the worker)`);
+        }
+      }
+      const base = median(results[example][o.workers[0]].map((x) => x.solve));
+      for (const w of o.workers) {
+        const xs = results[example][w];
+        const stages = STAGES.map((k) => `${k} ${median(xs.map((x) => x.seconds[k] ?? 0)).toFixed(2)}`).join(', ');
+        const warmStages = STAGES.map((k) => `${k} ${median(xs.map((x) => x.warm.seconds[k] ?? 0)).toFixed(2)}`).join(', ');
+        const solve = median(xs.map((x) => x.solve));
+        console.log(`# ${example}, ${w} worker(s), medians of ${xs.length}: first paneling ${s(median(xs.map((x) => x.firstPaneling)))} s; solve ${s(solve)} s (${(solve / base).toFixed(2)}× ${o.workers[0]} worker(s)); warm re-solve ${s(median(xs.map((x) => x.warm.ms)))} s on screen, ${s(median(xs.map((x) => x.warm.worker)))} s in the worker`);
+        console.log(`#   stages (s): ${stages}`);
+        console.log(`#   warm stages (s): ${warmStages}`);
+      }
+    }
+  } finally {
+    await browser.close();
+    await srv.close();
+  }
+  if (o.json) fs.writeFileSync(o.json, JSON.stringify(results, null, 1));
+}
+
+main().catch((e) => { console.error(e.message ?? e); process.exit(1); });
