@@ -1,8 +1,9 @@
 // The published demo's budgets: the zipped size of a site and the time from
 // navigation start to the first frame drawn with its paneling (`metrics().firstPaneling`) in
 // headless Chromium, over N fresh loads (a new browser context each: no cache), served under a
-// sub-path; checks that no load ran the solver and none sent a request off the origin. Prints
-// every time, the median and the size as `# ` lines.
+// sub-path; checks that no load ran the solver, none sent a request off the origin and each
+// drew its site's opening frame (opening.bin) first. Prints every time, the median and the
+// size as `# ` lines.
 //
 //   node scripts/bench-publish.mjs [--example library] [--kink-deg 1,2,4] [--divergence-mm 3]
 //        [--runs 5] [--backend webgl2|webgpu] [--site DIR] [--json out.json]
@@ -59,6 +60,7 @@ try {
   const zipped = zipSync(files, { level: 6 }).length;
   const frontierBytes = files['frontier.json']?.length ?? 0;
   const modelBytes = files['model.paneling.json']?.length ?? 0;
+  const openingBytes = files['opening.bin']?.length ?? 0;
 
   const srv = await serve('/demo/published/', { root: path.resolve(site) });
   const browser = await launch(backend);
@@ -72,12 +74,15 @@ try {
       if (!(px.colours > 20 && px.variance > 20)) throw new Error(`load ${i + 1}: the canvas is blank: ${JSON.stringify(px)}`);
       if (m.solver_runs !== 0) throw new Error(`load ${i + 1}: the solver ran (${m.solver_runs} runs)`);
       if (log.foreign.length) throw new Error(`load ${i + 1}: requests left the origin: ${log.foreign.join(', ')}`);
+      if (m.boot.opening == null) throw new Error(`load ${i + 1}: the opening frame was not drawn (${log.console.filter((l) => /opening/.test(l)).join('; ') || 'see the page'})`);
       times.push(m.firstPaneling);
       console.log(`# load ${i + 1}: first frame with the paneling ${(m.firstPaneling / 1000).toFixed(2)} s`);
       if (i === runs - 1) {
-        // Where the last load's time went: its boot marks, then the frontier's check and a
-        // second point's show timed again (the model's seams are sampled by then).
+        // Where the last load's time went: its boot marks (opening: the opening frame handed to
+        // the view; evaluated: the worker's evaluation of the point shown), then the frontier's
+        // check and a second point's show timed again (the model's seams are sampled by then).
         const b = await page.evaluate(async () => {
+          await window.paneling.ready;
           const f = window.paneling.frontier();
           const t0 = performance.now();
           await window.paneling.loadFrontier(f);
@@ -94,9 +99,9 @@ try {
     await browser.close();
     await srv.close();
   }
-  const out = { example, backend, runs, times, median_ms: median(times), zip_bytes: zipped, frontier_bytes: frontierBytes, model_bytes: modelBytes, files: Object.keys(files).length };
+  const out = { example, backend, runs, times, median_ms: median(times), zip_bytes: zipped, frontier_bytes: frontierBytes, model_bytes: modelBytes, opening_bytes: openingBytes, files: Object.keys(files).length };
   console.log(`# ${example} on ${backend}: first frame median ${(out.median_ms / 1000).toFixed(2)} s over ${runs} loads (${times.map((t) => (t / 1000).toFixed(2)).join(', ')})`);
-  console.log(`# site: ${out.files} files, ${(zipped / 1e6).toFixed(2)} MB zipped (frontier.json ${(frontierBytes / 1e6).toFixed(2)} MB, model ${(modelBytes / 1e6).toFixed(2)} MB unzipped)`);
+  console.log(`# site: ${out.files} files, ${(zipped / 1e6).toFixed(2)} MB zipped (frontier.json ${(frontierBytes / 1e6).toFixed(2)} MB, model ${(modelBytes / 1e6).toFixed(2)} MB, opening.bin ${(openingBytes / 1e6).toFixed(2)} MB unzipped)`);
   if (arg('json', null)) fs.writeFileSync(arg('json'), JSON.stringify(out, null, 2));
 } finally {
   fs.rmSync(tmp, { recursive: true, force: true });

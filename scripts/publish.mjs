@@ -6,14 +6,18 @@
 // zips): the built page from dist/ (scripts/build.sh; index.html with the published marker),
 // the project as model.paneling.json (its `presentation` object updated from --title, --notes,
 // --currency, --cost-factor) and its frontier from the native CLI (`target/release/paneling
-// frontier`, the monotone frontier of SPEC section 8) as frontier.json. --zip also writes the
-// folder as one zip (fflate). Exit status: 0 done, 1 bad input, 2 usage error.
+// frontier`, the monotone frontier of SPEC section 8) as frontier.json, and the opening frame
+// (www/opening.js: the render geometry of the point the site opens on) as opening.bin, built by
+// dist/'s worker wasm loaded here in Node. --zip also writes the folder as one zip (fflate).
+// Exit status: 0 done, 1 bad input, 2 usage error.
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
-import { fileURLToPath } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import { zipSync } from 'fflate';
-import { publishedIndex, MODEL_FILE, FRONTIER_FILE, FILES_LIST } from '../www/site.js';
+import { publishedIndex, pickPoint, MODEL_FILE, FRONTIER_FILE, FILES_LIST } from '../www/site.js';
+import { encodeOpening, OPENING_FILE } from '../www/opening.js';
+import { pointOptions } from '../www/frontier.js';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const USAGE = 'usage: npm run publish -- PROJECT.json --out DIR [--title T] [--notes N] [--currency C] [--cost-factor F] [--kink-deg LIST] [--divergence-mm LIST] [--zip FILE.zip] [--dist DIR] [--cli PATH]';
@@ -67,7 +71,32 @@ function nativeFrontier(o, file, out) {
   return JSON.parse(fs.readFileSync(out, 'utf8'));
 }
 
-function main() {
+/// The opening frame of the frontier point the site opens on (the one at the model's
+/// thresholds, as the page picks it), from dist/'s worker wasm: the page's own evaluation.
+async function openingFrame(o, modelPath, frontier, presentation) {
+  const pkg = path.join(o.dist, 'pkg');
+  const js = path.join(pkg, 'paneling_worker.js');
+  if (!fs.existsSync(js)) die(1, `${js} is missing: build the page first (npm run build)`);
+  const wasm = await import(pathToFileURL(js).href);
+  wasm.initSync({ module: fs.readFileSync(path.join(pkg, 'paneling_worker_bg.wasm')) });
+  const s = new wasm.Session();
+  try {
+    s.add_file(MODEL_FILE, new Uint8Array(fs.readFileSync(modelPath)));
+    const summary = JSON.parse(s.load_files(undefined, undefined));
+    const pt = pickPoint(frontier.points, summary.thresholds);
+    if (!pt) die(1, `${FRONTIER_FILE} has no valid point to open on`);
+    const presets = Object.fromEntries((summary.presets ?? []).map((t) => [t.name, t]));
+    const r = s.show_paneling(JSON.stringify(frontier.panelings[pt.paneling]), JSON.stringify(pointOptions(frontier, pt, presets)));
+    return encodeOpening({ project_hash: frontier.project_hash, model: new Uint8Array(fs.readFileSync(modelPath)),
+      presentation, point: pt, report: r.slim, geometry: r.geometry });
+  } catch (e) {
+    die(1, `the opening frame: ${e.message ?? e}`);
+  } finally {
+    s.free();
+  }
+}
+
+async function main() {
   const o = parseArgs(process.argv.slice(2));
   const listFile = path.join(o.dist, FILES_LIST);
   if (!fs.existsSync(listFile)) die(1, `${listFile} is missing: build the page first (npm run build)`);
@@ -84,24 +113,25 @@ function main() {
   // The model first (the CLI reads it, so its errors name the published file), then the frontier.
   const modelPath = path.join(out, MODEL_FILE);
   fs.writeFileSync(modelPath, JSON.stringify(project));
-  nativeFrontier(o, modelPath, path.join(out, FRONTIER_FILE));
+  const frontier = nativeFrontier(o, modelPath, path.join(out, FRONTIER_FILE));
+  fs.writeFileSync(path.join(out, OPENING_FILE), await openingFrame(o, modelPath, frontier, project.presentation ?? null));
 
   // The list goes along: a published site can be published again from its page.
-  const files = [FILES_LIST, ...JSON.parse(fs.readFileSync(listFile, 'utf8')).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE)];
+  const files = [FILES_LIST, ...JSON.parse(fs.readFileSync(listFile, 'utf8')).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE && n !== OPENING_FILE)];
   for (const n of files) {
     const dst = path.join(out, n);
     fs.mkdirSync(path.dirname(dst), { recursive: true });
     if (n === 'index.html') fs.writeFileSync(dst, publishedIndex(fs.readFileSync(path.join(o.dist, n), 'utf8'), pres.title));
     else fs.copyFileSync(path.join(o.dist, n), dst);
   }
-  process.stderr.write(`publish: ${files.length + 2} files in ${o.out}\n`);
+  process.stderr.write(`publish: ${files.length + 3} files in ${o.out}\n`);
   if (o.zip) {
     const entries = {};
-    for (const n of [...files, MODEL_FILE, FRONTIER_FILE]) entries[n] = new Uint8Array(fs.readFileSync(path.join(out, n)));
+    for (const n of [...files, MODEL_FILE, FRONTIER_FILE, OPENING_FILE]) entries[n] = new Uint8Array(fs.readFileSync(path.join(out, n)));
     const zip = zipSync(entries, { level: 6 });
     fs.writeFileSync(o.zip, zip);
     process.stderr.write(`publish: ${o.zip}: ${zip.length} bytes\n`);
   }
 }
 
-main();
+await main();

@@ -20,7 +20,8 @@ export function makeAutosave({ app, $, uiOptions, setControls, applyViewToggles,
         options: uiOptions(),
         ...viewToolState(),
         camera: v ? v.camera() : null,
-        result: app.shown ? {
+        // A published site's opening frame has no report yet: the worker's evaluation replaces it.
+        result: app.shown && !app.shown.opening ? {
           // store.js keeps the worker's Blob as it is, and reads it back as the bytes.
           reportBytes: app.shown.reportBlob ? { blobOf: 'Uint8Array', blob: app.shown.reportBlob } : app.shown.reportBytes,
           slimText: app.shown.slimText, geometry: app.shown.geometry, ms: app.shown.ms, options: app.shown.options, paneling: app.shown.paneling ?? null,

@@ -57,6 +57,9 @@ export function makeExport({ app, setStatus, fail, uiOptions, isCancel }) {
       }
       return download(`${base}${scale > 1 ? `@${scale}x` : ''}.png`, blob, 'image/png');
     }
+    if (app.shown?.opening && format !== 'project-json') {
+      throw fail(new Error(`export ${format}: the stored paneling is still being evaluated, try again in a moment`));
+    }
     if (format === 'report-json') {
       if (!app.shown) throw fail(new Error(`export ${format}: no result yet, solve first`));
       return download(`${base}.report.json`, app.shown.reportBytes, 'application/json');

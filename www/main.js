@@ -13,6 +13,7 @@ import { makeCompare, renderCompare } from './compare.js';
 import { early } from './boot.js';
 import { makePresent } from './present.js';
 import { makeLinks } from './links.js';
+import { withSurface } from './opening.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -37,6 +38,8 @@ const app = {
   costTable: null,
   types: [...DEFAULT_TYPES],
   inputGeometry: null, // the loaded surface alone (drawn until the first result)
+  opening: null,       // a published site's opening frame's header (opening.js), once drawn
+  openingCamera: null, // the camera a published site's link names for its opening frame
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result.
@@ -151,9 +154,10 @@ function resultOf(r, options) {
     paneling: r.paneling ?? null, generation: app.worker.generation };
 }
 
-/// The full report (SPEC section 6) of what is shown; parsed on first use.
+/// The full report (SPEC section 6) of what is shown; parsed on first use. Null while a
+/// published site's opening frame waits for the worker's evaluation.
 function fullReport() {
-  if (!app.shown) return null;
+  if (!app.shown?.reportBytes) return null;
   app.fullReport ??= JSON.parse(new TextDecoder().decode(app.shown.reportBytes));
   return app.fullReport;
 }
@@ -199,17 +203,35 @@ function showInput(r) {
   $('input-info').title = s.message;
   if (s.presets) for (const t of s.presets) app.presets[t.name] = t;
   setControls({ ...s.thresholds, sharp_auto_deg: s.sharp_auto_deg ?? null, costs: s.costs, types: s.types });
-  app.report = null;
-  app.shown = null;
-  app.needFit = true;
   app.inputGeometry = r.geometry;
-  if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
-  ui.renderStats($('stats'), null);
+  // A published site's opening frame, drawn while the worker loaded its model, stays.
+  if (!app.shown?.opening) {
+    app.report = null;
+    app.shown = null;
+    app.needFit = true;
+    if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
+    ui.renderStats($('stats'), null);
+  }
   $('panel-info').hidden = true;
   app.compared = null;
   renderCompare($('compare-table'), null);
   app.known.clear();
   frontierPanel.set(null);
+}
+
+/// A published site's opening frame (opening.js's decoded file) for frontier point `point`,
+/// solve options `options`: drawn at once, framed (or at `camera`); the worker's evaluation of
+/// the same point replaces it later without moving the camera.
+function showOpening(o, point, options, camera) {
+  app.opening = o.header;
+  const result = { reportBytes: null, reportBlob: null, slimText: null, slim: o.report, geometry: withSurface(o.geometry, app.inputGeometry),
+    ms: 0, options, paneling: null, generation: app.worker.generation, opening: true };
+  app.needFit = false;
+  app.openingCamera = camera ?? null;
+  show(result, { fit: !camera });
+  if (camera) app.view?.setCamera(camera);
+  mark('opening');
+  document.dispatchEvent(new CustomEvent('paneling:shown', { detail: { point, summary: summaryOf(app.report) } }));
 }
 
 // ---------------------------------------------------------------- actions
@@ -364,8 +386,8 @@ const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
 const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
 // Presentation mode, links to a view, publishing (publish.js and its zip library load on use).
 const present = makePresent({ app, copyLink: () => links.copyLink() });
-const links = makeLinks({ app, early, present, showError, setStatus, setControls });
-const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
+const links = makeLinks({ app, early, present, showError, setStatus, setControls, showOpening });
+const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail, views: () => present.views() })));
 
 // ---------------------------------------------------------------- wiring
 
@@ -433,15 +455,16 @@ function wire() {
 async function createView() {
   const force = params.get('backend') === 'webgl2';
   let canvas = $('canvas');
+  const module = await early.viewerModule;
   try {
-    return await View.create(canvas, force);
+    return await View.create(canvas, force, module);
   } catch (e) {
     if (force) throw e;
     // A canvas keeps its first context type: retry WebGL2 on a fresh canvas.
     console.warn('WebGPU renderer failed, falling back to WebGL2:', e);
     const fresh = canvas.cloneNode(false);
     canvas.replaceWith(fresh);
-    return View.create(fresh, true);
+    return View.create(fresh, true, module);
   }
 }
 
@@ -460,8 +483,10 @@ async function startView() {
     };
     app.view = view;
     mark('view');
-    if (app.shown) view.setResult(app.report, app.shown.geometry, { fit: true, thresholds: app.report.thresholds });
-    else if (app.inputGeometry) view.setInput(app.inputGeometry);
+    if (app.shown) {
+      view.setResult(app.report, app.shown.geometry, { fit: !app.openingCamera, thresholds: app.report.thresholds });
+      if (app.openingCamera) view.setCamera(app.openingCamera);
+    } else if (app.inputGeometry) view.setInput(app.inputGeometry);
     applyViewToggles();
   } catch (e) {
     $('backend').textContent = 'no renderer';
@@ -493,6 +518,8 @@ async function boot() {
   } else {
     if (first) {
       $('example').value = first.input.name;
+      // A published site draws its opening frame while the worker loads the model.
+      links.open(first.input);
       await load(first.input, { wait: false, reply: first.reply })
         .then(() => { mark('loaded'); return links.start(solve); }, () => links.start(null)).catch(() => {});
       await viewP;

@@ -3,7 +3,9 @@
 // (with the project's currency label and factor), its savings against all-custom panels and
 // against the local fit, molds and panels by type, the frontier chart with the shown point and
 // one quality slider over the frontier's points (finest left, cheapest right; ← / → step it).
-// Space turns the model on a turntable, 1–9 recall saved camera views (shift+digit saves one),
+// Space turns the model on a turntable, 1–9 recall saved camera views (shift+digit saves one in
+// the browser, per model; the project's `presentation.views` are the views a published site
+// comes with, and the browser's own override them),
 // A/B splits the view between two frontier points (ab.js), Esc returns to the workbench.
 // Everything shown from the project (title, notes, labels) is set as text, never as HTML.
 import { sliderOrder } from './site.js';
@@ -33,7 +35,7 @@ function node(tag, cls, parent, text) {
 }
 
 /// The presentation mode over main.js's state: `app` (view, report, inputSummary, worker),
-/// `onExit` when Esc leaves it. Returns {enter, exit, on, refresh, shownPoint, toast}.
+/// `onExit` when Esc leaves it. Returns {enter, exit, on, refresh, shownPoint, toast, views}.
 export function makePresent({ app, copyLink }) {
   let on = false;
   let shown = { point: null, summary: null }; // the last `paneling:shown`
@@ -79,8 +81,10 @@ export function makePresent({ app, copyLink }) {
   toastBox.setAttribute('role', 'status');
   toastBox.hidden = true;
 
+  /// The project's presentation object (a published site's opening frame carries it until the
+  /// worker has loaded the model).
   function pres() {
-    return app.inputSummary?.presentation ?? null;
+    return app.inputSummary ? app.inputSummary.presentation ?? null : app.opening?.presentation ?? null;
   }
 
   function toast(text) {
@@ -199,19 +203,23 @@ export function makePresent({ app, copyLink }) {
   }
 
   const viewsKey = () => `paneling.views.${app.worker?.input?.name ?? app.inputSummary?.name ?? 'model'}`;
-  function views() {
+  function ownViews() {
     try { return JSON.parse(localStorage.getItem(viewsKey()) ?? '{}'); } catch { return {}; }
+  }
+  /// Views 1–9 of this model: the project's, overridden by those saved in this browser.
+  function views() {
+    return { ...(pres()?.views ?? {}), ...ownViews(), ...saveView.mem };
   }
   function saveView(n) {
     if (!app.view) return;
-    const all = views();
-    all[n] = app.view.camera();
-    try { localStorage.setItem(viewsKey(), JSON.stringify(all)); } catch { /* private mode: kept for this page only */ }
-    saveView.mem = { ...saveView.mem, [n]: all[n] };
+    const own = ownViews();
+    own[n] = app.view.camera();
+    try { localStorage.setItem(viewsKey(), JSON.stringify(own)); } catch { /* private mode: kept for this page only */ }
+    saveView.mem = { ...saveView.mem, [n]: own[n] };
     toast(`view ${n} saved`);
   }
   function recallView(n) {
-    const c = views()[n] ?? saveView.mem?.[n];
+    const c = views()[n];
     if (!c) { toast(`no view ${n} saved yet (shift+${n} saves the current one)`); return; }
     toggleTurntable(false);
     app.view?.setCamera(c);
@@ -277,5 +285,5 @@ export function makePresent({ app, copyLink }) {
     refresh();
   }
 
-  return { enter, exit, refresh, toast, showStored, get on() { return on; }, get shownPoint() { return shown.point; }, ab };
+  return { enter, exit, refresh, toast, showStored, views, get on() { return on; }, get shownPoint() { return shown.point; }, ab };
 }

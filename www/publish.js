@@ -1,13 +1,16 @@
 // Publishing (SPEC section 9): "Publish…" asks for a title, notes, the cost panel's currency and
 // factor, and which frontier (the one computed, or a grid to compute), then writes a zip of a
 // static site: every file of the built page (files.json lists them; index.html gets the
-// published marker), the model's project JSON with its `presentation` object, and its
-// frontier with every point's paneling. Unzipped on any static host, under any sub-path, it
+// published marker), the model's project JSON with its `presentation` object (the camera views
+// saved in presentation mode included), its frontier with every point's paneling, and the
+// opening frame (opening.js: the render geometry of the point the site opens on). Unzipped on any static host, under any sub-path, it
 // opens in presentation mode and shows the frontier's panelings without running the solver.
 // The zip is written by fflate (npm, vendored into dist/vendor by scripts/build.sh): a small,
 // well-kept, dependency-free zip library that runs in the page and in Node.
 import { zipSync, strToU8 } from './vendor/fflate.js';
 import { publishedIndex, FILES_LIST, MODEL_FILE, FRONTIER_FILE, checkFrontier, pickPoint } from './site.js';
+import { encodeOpening, OPENING_FILE } from './opening.js';
+import { SolverWorker } from './api.js';
 import { download } from './exports.js';
 import { pointOptions } from './frontier.js';
 
@@ -32,12 +35,13 @@ export function presentationOf(o, base = {}) {
   return p;
 }
 
-/// The site's files as {path: bytes}: the built page as served here, the model, the frontier.
-export async function siteFiles({ projectText, frontier, title }) {
+/// The site's files as {path: bytes}: the built page as served here, the model, the frontier,
+/// the opening frame (`opening(model bytes)` → its bytes).
+export async function siteFiles({ projectText, frontier, title, opening }) {
   const r = await fetch(FILES_LIST);
   if (!r.ok) throw new Error(`publish: ${FILES_LIST} is missing (${r.status}): this page was not built by scripts/build.sh`);
   const listText = await r.text();
-  const names = JSON.parse(listText).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE);
+  const names = JSON.parse(listText).filter((n) => n !== MODEL_FILE && n !== FRONTIER_FILE && n !== OPENING_FILE);
   // The list goes along: a published site can be published again.
   const files = { [FILES_LIST]: strToU8(listText) };
   await Promise.all(names.map(async (n) => {
@@ -49,11 +53,33 @@ export async function siteFiles({ projectText, frontier, title }) {
   files['index.html'] = strToU8(publishedIndex(new TextDecoder().decode(files['index.html']), title));
   files[MODEL_FILE] = strToU8(projectText);
   files[FRONTIER_FILE] = strToU8(JSON.stringify(frontier));
+  files[OPENING_FILE] = opening(files[MODEL_FILE]);
   return files;
 }
 
-/// `ctx`: {app, uiOptions, setStatus, fail}. Returns {publish(options) → Blob, openDialog()}.
-export function makePublish({ app, uiOptions, setStatus, fail }) {
+/// `ctx`: {app, uiOptions, setStatus, fail, views (the presentation mode's saved views)}.
+/// Returns {publish(options) → Blob, openDialog()}.
+export function makePublish({ app, uiOptions, setStatus, fail, views }) {
+  /// The opening frame of frontier point `pt` as a function of the model file's bytes (and
+  /// `presentation`, the model's presentation object): the
+  /// render geometry on screen when it is that point's, else that of a worker of its own (the
+  /// page's worker and view stay as they are).
+  async function openingOf(frontier, pt, presentation) {
+    const s = app.shown;
+    let r = app.frontierShown === pt && s && !s.opening ? { slim: s.slimText ?? s.slim, geometry: s.geometry } : null;
+    if (!r) {
+      const w = new SolverWorker();
+      w.input = app.worker.input;
+      try {
+        const x = await w.showPaneling(frontier.panelings[pt.paneling], pointOptions(frontier, pt, app.presets));
+        r = { slim: x.slim, geometry: x.geometry };
+      } finally {
+        w.terminate();
+      }
+    }
+    return (model) => encodeOpening({ project_hash: frontier.project_hash, model, presentation, point: pt, report: r.slim, geometry: r.geometry });
+  }
+
   async function frontierFor(o) {
     const cur = window.paneling.frontier?.() ?? null;
     const grid = o.kink_deg || o.divergence_mm ? {
@@ -71,6 +97,8 @@ export function makePublish({ app, uiOptions, setStatus, fail }) {
     try {
       if (!app.worker?.input) throw new Error('publish: nothing loaded');
       const presentation = presentationOf(o, app.inputSummary?.presentation ?? {});
+      const saved = views?.() ?? {};
+      if (Object.keys(saved).length) presentation.views = saved;
       const frontier = checkFrontier(await frontierFor(o), 'the frontier');
       setStatus('solving', 'publishing…');
       // The project with the frontier's settings, at the shown point's thresholds (the site
@@ -79,7 +107,8 @@ export function makePublish({ app, uiOptions, setStatus, fail }) {
       const project = JSON.parse(await app.worker.export('project-json', pointOptions(frontier, shown, app.presets)));
       if (Object.keys(presentation).length) project.presentation = presentation;
       else delete project.presentation;
-      const files = await siteFiles({ projectText: JSON.stringify(project), frontier, title: presentation.title });
+      const opening = await openingOf(frontier, shown, project.presentation ?? null);
+      const files = await siteFiles({ projectText: JSON.stringify(project), frontier, title: presentation.title, opening });
       const zip = zipSync(files, { level: 6 });
       setStatus('done', `published: ${Object.keys(files).length} files, ${(zip.length / 1e6).toFixed(1)} MB zipped`);
       return new Blob([zip], { type: 'application/zip' });

@@ -15,8 +15,9 @@ export const HEAT = {
 const MATERIALS = { matte: 0, glass: 1, metal: 2 };
 
 export class View {
-  static async create(canvas, forceWebgl2) {
-    await initViewer({ module_or_path: new URL('./pkg/paneling_viewer_bg.wasm', import.meta.url) });
+  /// `module`: the renderer's wasm compiled already (boot.js), or null.
+  static async create(canvas, forceWebgl2, module = null) {
+    await initViewer({ module_or_path: module ?? new URL('./pkg/paneling_viewer_bg.wasm', import.meta.url) });
     const v = await create_viewer(canvas, forceWebgl2);
     return new View(canvas, v);
   }

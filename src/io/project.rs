@@ -120,6 +120,10 @@ pub struct Presentation {
     /// Money per cost-table unit: the cost panel shows `total_cost × cost_factor`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cost_factor: Option<f64>,
+    /// Saved camera views, "1" to "9", each the page's six camera numbers (`View.camera()`):
+    /// a published demo opens with them as its views 1–9.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub views: Option<std::collections::BTreeMap<String, Vec<f64>>>,
 }
 
 /// Longest title, notes and currency label accepted (characters), so a hostile file cannot
@@ -142,6 +146,16 @@ impl Presentation {
             if !(f.is_finite() && f > 0.0) {
                 return Err(InputError::element(file, "presentation.cost_factor", ErrorKind::OutOfRange,
                     format!("{f} is not a positive number")));
+            }
+        }
+        for (k, cam) in self.views.iter().flatten() {
+            if !matches!(k.as_str(), "1" | "2" | "3" | "4" | "5" | "6" | "7" | "8" | "9") {
+                return Err(InputError::element(file, &format!("presentation.views.{k}"), ErrorKind::OutOfRange,
+                    "a view is named by a digit 1 to 9".to_string()));
+            }
+            if cam.len() != 6 || !cam.iter().all(|x| x.is_finite()) {
+                return Err(InputError::element(file, &format!("presentation.views.{k}"), ErrorKind::OutOfRange,
+                    format!("{} numbers, expected 6 finite ones (the page's camera)", cam.len())));
             }
         }
         Ok(())
@@ -280,6 +294,16 @@ mod tests {
             let e = Project::from_bytes("p.json", v.to_string().as_bytes()).unwrap_err().to_string();
             assert!(e.contains(&format!("presentation.{field}")), "{e}");
         }
+        for (views, field) in [(serde_json::json!({"0": [0, 0, 0, 1, 2, 3]}), "views.0"), (serde_json::json!({"3": [1, 2]}), "views.3")] {
+            let mut v = tiny();
+            v["presentation"] = serde_json::json!({ "views": views });
+            let e = Project::from_bytes("p.json", v.to_string().as_bytes()).unwrap_err().to_string();
+            assert!(e.contains(&format!("presentation.{field}")), "{e}");
+        }
+        let mut v = tiny();
+        v["presentation"] = serde_json::json!({"views": {"2": [0.5, 0, 1, 0.3, 0.2, 40]}});
+        let p = Project::from_bytes("p.json", v.to_string().as_bytes()).unwrap();
+        assert_eq!(p.presentation.as_ref().unwrap().views.as_ref().unwrap()["2"], vec![0.5, 0.0, 1.0, 0.3, 0.2, 40.0]);
         let mut v = tiny();
         v["presentation"] = serde_json::json!({"cost_factor": "much"});
         assert!(Project::from_bytes("p.json", v.to_string().as_bytes()).is_err());

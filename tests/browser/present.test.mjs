@@ -3,6 +3,8 @@
 // its panel shows the title and the cost; the quality slider and ←/→ show every frontier point
 // with no solver run; the A/B split draws both points with their costs; Esc returns to the
 // workbench; state() opened in a fresh browser context shows the same paneling, camera and mode.
+// At 1280×720 the view reaches the window's bottom edge in presentation mode, and every control
+// of the workbench's view toolbar lies inside the window.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -38,6 +40,8 @@ for (const backend of BACKENDS) {
       await page.waitForTimeout(200);
       const box = await page.$eval('#canvas', (c) => { const r = c.getBoundingClientRect(); return { w: r.width, h: r.height }; });
       assert.ok(box.w >= 900 && box.h >= 700, `the view fills the window beside the panel: ${JSON.stringify(box)}`);
+      const edge = await page.$eval('#canvas', (c) => ({ bottom: c.getBoundingClientRect().bottom, inner: window.innerHeight }));
+      assert.ok(Math.abs(edge.bottom - edge.inner) <= 1, `the canvas reaches the window's bottom: ${JSON.stringify(edge)}`);
       const stats = await canvasStats(page, path.join(ARTIFACTS, `present-view-${backend}.png`));
       assert.ok(stats.colours > 20 && stats.variance > 20, `the paneling is drawn: ${JSON.stringify(stats)}`);
       await page.screenshot({ path: path.join(ARTIFACTS, `present-${backend}.png`) });
@@ -144,6 +148,30 @@ for (const backend of BACKENDS) {
     });
   });
 }
+
+describe('the view toolbar at 1280×720', () => {
+  let browser;
+  const backend = BACKENDS[BACKENDS.length - 1];
+  before(async () => { browser = await launch(backend); });
+  after(async () => { await browser?.close(); });
+
+  test('every control of the view toolbar lies inside the window and the view', async () => {
+    const { page, context } = await openPage(browser, srv, backend, 'example=grid12&fresh');
+    await page.setViewportSize({ width: 1280, height: 720 });
+    await waitState(page, 'done');
+    const r = await page.$$eval('#view-tools > *', (els) => ({
+      w: window.innerWidth, h: window.innerHeight, view: (({ left, right, top, bottom }) => ({ left, right, top, bottom }))(document.getElementById('view').getBoundingClientRect()),
+      boxes: els.map((e) => { const b = e.getBoundingClientRect(); return { what: e.textContent.trim() || e.id, left: b.left, right: b.right, top: b.top, bottom: b.bottom }; }),
+    }));
+    assert.ok(r.boxes.length >= 10, `the toolbar's controls: ${r.boxes.length}`);
+    for (const b of r.boxes) {
+      assert.ok(b.left >= 0 && b.top >= 0 && b.right <= r.w && b.bottom <= r.h, `"${b.what}" inside the ${r.w} × ${r.h} window: ${JSON.stringify(b)}`);
+      // #view clips what overflows it.
+      assert.ok(b.left >= r.view.left && b.right <= r.view.right && b.bottom <= r.view.bottom, `"${b.what}" inside the view ${JSON.stringify(r.view)}: ${JSON.stringify(b)}`);
+    }
+    await context.close();
+  });
+});
 
 describe('links to a view', () => {
   let browser;

@@ -1,6 +1,7 @@
 // `npm run publish` (scripts/publish.mjs) without a browser: usage and input errors exit 2 and
 // 1 with a message; on a small project it writes the published site — dist/'s files with the
-// marked index.html, the model with its presentation object, the native CLI's frontier — and
+// marked index.html, the model with its presentation object, the native CLI's frontier, the
+// opening frame of the point the site opens on (decoded and checked against the frontier) — and
 // --zip the same files in one zip. Needs `npm run build` (dist/) and cargo (builds the CLI,
 // dev profile, when it is not up to date).
 import test from 'node:test';
@@ -12,6 +13,8 @@ import { spawnSync, execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { unzipSync } from 'fflate';
 import { smallInput } from '../browser/helpers.mjs';
+import { decodeOpening, checkOpening } from '../../www/opening.js';
+import { pickPoint } from '../../www/site.js';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const cli = path.join(root, 'target/debug/paneling');
@@ -73,7 +76,54 @@ test('a small project publishes: the page, the model with its presentation, the 
   assert.deepEqual(frontier.thresholds.kink_deg, [1, 4]);
   assert.equal(frontier.points.length, 2);
   assert.ok(frontier.panelings.length >= 1);
+  // The opening frame: the point at the model's thresholds (kink 1°), its geometry whole.
+  const o = decodeOpening(new Uint8Array(fs.readFileSync(path.join(out, 'opening.bin'))).buffer);
+  const pt = pickPoint(frontier.points, model.thresholds);
+  assert.equal(pt.kink_deg, 1);
+  const modelBytes = new Uint8Array(fs.readFileSync(path.join(out, 'model.paneling.json')));
+  checkOpening(o, frontier, pt, modelBytes);
+  assert.equal(o.report.panels.length, frontier.panelings[pt.paneling].panels.length);
+  assert.equal(o.report.total_cost, pt.total_cost);
+  const g = o.geometry;
+  assert.ok(g.indices.length > 0 && g.indices.length === 3 * g.triPanel.length);
+  assert.ok(Math.max(...g.indices) < g.positions.length / 3);
+  assert.equal(new Set(g.triPanel).size, o.report.panels.length, 'every panel has triangles');
+  assert.ok(g.seamLines.length > 0 && g.seamLines.length === 6 * g.seamSharp.length);
+  assert.equal(g.fields.divergence.length, g.positions.length / 3);
+  assert.throws(() => checkOpening(o, frontier, frontier.points.find((p) => p !== pt), modelBytes), /opening\.bin shows the point kink ≤ 1°/);
+  assert.throws(() => checkOpening(o, frontier, pt, new TextEncoder().encode('{}')), /opening\.bin is of another model/);
+  assert.throws(() => checkOpening(o, { ...frontier, project_hash: '0123456789abcdef' }, pt, modelBytes), /opening\.bin is of another frontier/);
   const files = unzipSync(new Uint8Array(fs.readFileSync(zip)));
-  assert.deepEqual(Object.keys(files).sort(), [...new Set([...list, 'files.json', 'model.paneling.json', 'frontier.json'])].sort());
+  assert.deepEqual(Object.keys(files).sort(), [...new Set([...list, 'files.json', 'model.paneling.json', 'frontier.json', 'opening.bin'])].sort());
   assert.equal(new TextDecoder().decode(files['index.html']), index);
+});
+
+test('the opening frame keeps the worker\'s render geometry; a cut or foreign file is refused with its name', async () => {
+  const pkg = path.join(root, 'dist/pkg');
+  const wasm = await import(path.join(pkg, 'paneling_worker.js'));
+  wasm.initSync({ module: fs.readFileSync(path.join(pkg, 'paneling_worker_bg.wasm')) });
+  const s = new wasm.Session();
+  const { surface, layout } = smallInput();
+  s.add_file('patch.obj', new TextEncoder().encode(surface));
+  s.add_file('patch-layout.obj', new TextEncoder().encode(layout));
+  s.load_files('patch.obj', undefined);
+  const r = s.solve('{}', () => {});
+  s.free();
+  const { encodeOpening } = await import('../../www/opening.js');
+  const point = { kink_deg: 1, divergence_mm: 3, total_cost: JSON.parse(r.slim).total_cost, paneling: 0 };
+  const bytes = encodeOpening({ project_hash: '0123456789abcdef', model: new Uint8Array(3), point, report: r.slim, geometry: r.geometry });
+  const o = decodeOpening(bytes.buffer);
+  const g = r.geometry, d = o.geometry;
+  const worst = (a, b) => { assert.equal(a.length, b.length); let m = 0; for (let i = 0; i < a.length; i++) m = Math.max(m, Math.abs(a[i] - b[i])); return m; };
+  for (const k of ['positions', 'indices', 'triPanel', 'seamLines', 'seamSharp', 'axisLines']) assert.equal(worst(d[k], g[k]), 0, k);
+  assert.ok(worst(d.normals, g.normals) <= 1 / 32767, 'normals');
+  for (const [k, v] of Object.entries(g.fields)) assert.ok(worst(d.fields[k], v) <= 1e-4 * Math.max(1, ...v), `field ${k}`);
+  assert.ok(worst(d.sampleDivergence, g.sampleDivergence) <= 1e-4 * Math.max(1, ...g.sampleDivergence));
+  assert.deepEqual(Array.from(d.centre), Array.from(g.centre));
+  assert.deepEqual(o.report, JSON.parse(r.slim));
+  assert.throws(() => decodeOpening(null), /opening\.bin is missing/);
+  assert.throws(() => decodeOpening(new ArrayBuffer(0)), /opening\.bin is empty/);
+  assert.throws(() => decodeOpening(bytes.slice(0, bytes.length - 100).buffer), /opening\.bin is truncated/);
+  assert.throws(() => decodeOpening(bytes.slice(0, 40).buffer), /opening\.bin is truncated \(it ends inside its header\)/);
+  assert.throws(() => decodeOpening(new TextEncoder().encode('{"format": "paneling-frontier"}').buffer), /opening\.bin is not an opening frame/);
 });
