@@ -139,6 +139,9 @@ export function makeLinks({ app, early, present, showError, setStatus, setContro
           const want = link.point ?? { kink_deg: app.inputSummary?.thresholds?.kink_deg, divergence_mm: app.inputSummary?.thresholds?.divergence_mm };
           const p = f && pickPoint(f.points, want);
           const drawn = await opened;
+          // The worker's check and evaluation wait for the opening frame to be on screen (they
+          // would share the CPU with the renderer's start), at most a few seconds.
+          if (drawn) await Promise.race([app.firstFrame, new Promise((r) => setTimeout(r, 3000))]);
           if (f) f = await installFrontier(f);
           if (drawn && !f) present.showStored(null);
           if (p && f) await window.paneling.show(p);

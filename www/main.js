@@ -48,6 +48,9 @@ const app = {
 app.known = new Known(app.presets);
 
 const mark = (k) => { app.metrics.boot[k] ??= Math.round(performance.now()); };
+/// Resolves on the first frame drawn with a paneling (at once when there is no renderer).
+let firstFrameDrawn;
+app.firstFrame = new Promise((resolve) => { firstFrameDrawn = resolve; });
 
 // ---------------------------------------------------------------- status and errors
 
@@ -479,7 +482,7 @@ async function startView() {
       ui.renderPanelInfo($('panel-info'), app.report, id);
     };
     view.onFrame = () => {
-      if (app.report && app.metrics.firstPaneling == null) app.metrics.firstPaneling = performance.now();
+      if (app.report && app.metrics.firstPaneling == null) { app.metrics.firstPaneling = performance.now(); firstFrameDrawn(); }
     };
     app.view = view;
     mark('view');
@@ -490,6 +493,7 @@ async function startView() {
     applyViewToggles();
   } catch (e) {
     $('backend').textContent = 'no renderer';
+    firstFrameDrawn();
     // The status line belongs to whatever the worker is doing meanwhile.
     showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`, { status: false });
   }
