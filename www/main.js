@@ -1,6 +1,6 @@
 // The page: wires the UI, the solver worker(s) and the view together, and exposes the
 // scripting API of SPEC section 7 as window.paneling.
-import { View } from './view.js';
+import { startRenderer } from './start-view.js';
 import { SolverWorker, counters } from './api.js';
 import * as ui from './ui.js';
 import { makeAutosave } from './autosave.js';
@@ -455,49 +455,9 @@ function wire() {
   window.addEventListener('pagehide', () => autosave({ now: true }));
 }
 
-async function createView() {
-  const force = params.get('backend') === 'webgl2';
-  let canvas = $('canvas');
-  const module = await early.viewerModule;
-  try {
-    return await View.create(canvas, force, module);
-  } catch (e) {
-    if (force) throw e;
-    // A canvas keeps its first context type: retry WebGL2 on a fresh canvas.
-    console.warn('WebGPU renderer failed, falling back to WebGL2:', e);
-    const fresh = canvas.cloneNode(false);
-    canvas.replaceWith(fresh);
-    return View.create(fresh, true, module);
-  }
-}
-
-/// Starts the renderer; once it is up it draws whatever was loaded or solved meanwhile.
-async function startView() {
-  try {
-    const view = await createView();
-    $('backend').textContent = view.backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
-    $('backend').dataset.backend = view.backend;
-    view.onPick = (id) => {
-      view.setSelected(id);
-      ui.renderPanelInfo($('panel-info'), app.report, id);
-    };
-    view.onFrame = () => {
-      if (app.report && app.metrics.firstPaneling == null) { app.metrics.firstPaneling = performance.now(); firstFrameDrawn(); }
-    };
-    app.view = view;
-    mark('view');
-    if (app.shown) {
-      view.setResult(app.report, app.shown.geometry, { fit: !app.openingCamera, thresholds: app.report.thresholds });
-      if (app.openingCamera) view.setCamera(app.openingCamera);
-    } else if (app.inputGeometry) view.setInput(app.inputGeometry);
-    applyViewToggles();
-  } catch (e) {
-    $('backend').textContent = 'no renderer';
-    firstFrameDrawn();
-    // The status line belongs to whatever the worker is doing meanwhile.
-    showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`, { status: false });
-  }
-}
+/// Starts the renderer (start-view.js); once it is up it draws whatever was loaded or solved
+/// meanwhile.
+const startView = () => startRenderer({ app, $, ui, early, forceWebgl2: params.get('backend') === 'webgl2', mark, applyViewToggles, showError, firstFrameDrawn });
 
 async function boot() {
   wire();

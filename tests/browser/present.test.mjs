@@ -205,6 +205,8 @@ describe('links to a view', () => {
     await p2.goto(url);
     await p2.waitForFunction((t) => window.paneling?.report?.()?.total_cost === t, target.total_cost, { timeout: 120000 });
     await p2.waitForSelector('#present-panel:not([hidden])');
+    // The link's camera is set once its point is shown (the page's boot then resolves).
+    await p2.evaluate(() => window.paneling.ready);
     const r = await p2.evaluate(() => ({ mode: document.getElementById('color-mode').value, cam: window.paneling._presentCameraA(), thr: window.paneling.report().thresholds }));
     assert.equal(r.mode, 'mold');
     assert.equal(r.thr.kink_deg, target.kink_deg);
