@@ -11,6 +11,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { unzipSync } from 'fflate';
+import { decodeOpening, checkOpening } from '../../www/opening.js';
 import { serve, launch, openPage, waitState, canvasStats, ARTIFACTS, BACKENDS } from './helpers.mjs';
 
 const app = await serve('/app/');
@@ -52,7 +53,15 @@ describe('publish', () => {
       for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
       return btoa(s);
     }, { grid: GRID, title: TITLE });
-    // The same through the Publish… dialog: a zip download named after the title.
+    // The same through the Publish… dialog: a zip download named after the title. The point the
+    // site opens on is on screen: its opening frame is the page's own render geometry.
+    const opensOn = await page.evaluate(async () => {
+      const f = window.paneling.frontier();
+      const order = f.points.filter((p) => p.valid !== false).sort((a, b) => b.total_cost - a.total_cost || a.kink_deg - b.kink_deg || a.divergence_mm - b.divergence_mm);
+      const p = order[Math.floor(order.length / 2)];
+      await window.paneling.show(p);
+      return { kink_deg: p.kink_deg, divergence_mm: p.divergence_mm };
+    });
     await page.click('#publish');
     await page.waitForSelector('#publish-dialog[open]');
     assert.equal(await page.inputValue('#publish-dialog input[name=kink_deg]'), GRID.kink_deg.join(', '), 'the computed frontier\'s grid');
@@ -61,6 +70,10 @@ describe('publish', () => {
     assert.equal(dl.suggestedFilename(), 'From_the_dialog-site.zip');
     const fromDialog = unzipSync(new Uint8Array(fs.readFileSync(await dl.path())));
     assert.equal(JSON.parse(new TextDecoder().decode(fromDialog['model.paneling.json'])).presentation.title, 'From the dialog');
+    const shownFrame = decodeOpening(fromDialog['opening.bin'].slice().buffer);
+    const dialogFrontier = JSON.parse(new TextDecoder().decode(fromDialog['frontier.json']));
+    const at = dialogFrontier.points.find((p) => p.kink_deg === opensOn.kink_deg && p.divergence_mm === opensOn.divergence_mm);
+    checkOpening(shownFrame, dialogFrontier, at, fromDialog['model.paneling.json']);
     await context.close();
     const zip = Buffer.from(b64, 'base64');
     fs.writeFileSync(path.join(ARTIFACTS, 'published-grid12.zip'), zip);
