@@ -199,7 +199,8 @@ function afterFrame(f) {
   setTimeout(run, 100);
 }
 
-function showInput(r) {
+/// `keepOpening`: the boot's load, which keeps a published site's opening frame on screen.
+function showInput(r, { keepOpening = false } = {}) {
   app.inputSummary = r.summary;
   const s = r.summary;
   $('input-info').textContent = `${s.message}: ${s.surface_triangles} surface triangles, ${s.layout_faces} layout faces`;
@@ -208,7 +209,7 @@ function showInput(r) {
   setControls({ ...s.thresholds, sharp_auto_deg: s.sharp_auto_deg ?? null, costs: s.costs, types: s.types });
   app.inputGeometry = r.geometry;
   // A published site's opening frame, drawn while the worker loaded its model, stays.
-  if (!app.shown?.opening) {
+  if (!(keepOpening && app.shown?.opening)) {
     app.report = null;
     app.shown = null;
     app.needFit = true;
@@ -256,7 +257,7 @@ async function load(input, { wait = true, reply = null, note = null } = {}) {
   try {
     const r = await (reply ?? app.worker.load(input));
     if (note) r.summary.message = note;
-    showInput(r);
+    showInput(r, { keepOpening: !!reply });
     setStatus('idle', `loaded ${r.summary.name}`);
     const saved = autosave({ now: true });
     if (wait) await saved;

@@ -3,8 +3,9 @@
 // static site: every file of the built page (files.json lists them; index.html gets the
 // published marker), the model's project JSON with its `presentation` object (the camera views
 // saved in presentation mode included), its frontier with every point's paneling, and the
-// opening frame (opening.js: the render geometry of the point the site opens on). Unzipped on any static host, under any sub-path, it
-// opens in presentation mode and shows the frontier's panelings without running the solver.
+// opening frame (opening.js: the render geometry of the point the site opens on). Unzipped on
+// any static host, under any sub-path, it opens in presentation mode and shows the frontier's
+// panelings without running the solver.
 // The zip is written by fflate (npm, vendored into dist/vendor by scripts/build.sh): a small,
 // well-kept, dependency-free zip library that runs in the page and in Node.
 import { zipSync, strToU8 } from './vendor/fflate.js';
