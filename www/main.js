@@ -1,6 +1,6 @@
 // The page: wires the UI, the solver worker(s) and the view together, and exposes the
 // scripting API of SPEC section 7 as window.paneling.
-import { View } from './view.js';
+import { startRenderer } from './start-view.js';
 import { SolverWorker, counters } from './api.js';
 import * as ui from './ui.js';
 import { makeAutosave } from './autosave.js';
@@ -13,6 +13,7 @@ import { makeCompare, renderCompare } from './compare.js';
 import { early } from './boot.js';
 import { makePresent } from './present.js';
 import { makeLinks } from './links.js';
+import { withSurface } from './opening.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -37,6 +38,8 @@ const app = {
   costTable: null,
   types: [...DEFAULT_TYPES],
   inputGeometry: null, // the loaded surface alone (drawn until the first result)
+  opening: null,       // a published site's opening frame's header (opening.js), once drawn
+  openingCamera: null, // the camera a published site's link names for its opening frame
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result.
@@ -45,6 +48,9 @@ const app = {
 app.known = new Known(app.presets);
 
 const mark = (k) => { app.metrics.boot[k] ??= Math.round(performance.now()); };
+/// Resolves on the first frame drawn with a paneling (at once when there is no renderer).
+let firstFrameDrawn;
+app.firstFrame = new Promise((resolve) => { firstFrameDrawn = resolve; });
 
 // ---------------------------------------------------------------- status and errors
 
@@ -151,9 +157,10 @@ function resultOf(r, options) {
     paneling: r.paneling ?? null, generation: app.worker.generation };
 }
 
-/// The full report (SPEC section 6) of what is shown; parsed on first use.
+/// The full report (SPEC section 6) of what is shown; parsed on first use. Null while a
+/// published site's opening frame waits for the worker's evaluation.
 function fullReport() {
-  if (!app.shown) return null;
+  if (!app.shown?.reportBytes) return null;
   app.fullReport ??= JSON.parse(new TextDecoder().decode(app.shown.reportBytes));
   return app.fullReport;
 }
@@ -192,24 +199,43 @@ function afterFrame(f) {
   setTimeout(run, 100);
 }
 
-function showInput(r) {
+/// `keepOpening`: the boot's load, which keeps a published site's opening frame on screen.
+function showInput(r, { keepOpening = false } = {}) {
   app.inputSummary = r.summary;
   const s = r.summary;
   $('input-info').textContent = `${s.message}: ${s.surface_triangles} surface triangles, ${s.layout_faces} layout faces`;
   $('input-info').title = s.message;
   if (s.presets) for (const t of s.presets) app.presets[t.name] = t;
   setControls({ ...s.thresholds, sharp_auto_deg: s.sharp_auto_deg ?? null, costs: s.costs, types: s.types });
-  app.report = null;
-  app.shown = null;
-  app.needFit = true;
   app.inputGeometry = r.geometry;
-  if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
-  ui.renderStats($('stats'), null);
+  // A published site's opening frame, drawn while the worker loaded its model, stays.
+  if (!(keepOpening && app.shown?.opening)) {
+    app.report = null;
+    app.shown = null;
+    app.needFit = true;
+    if (app.view) { app.view.setInput(r.geometry); ui.renderLegend($('legend'), app.view); }
+    ui.renderStats($('stats'), null);
+  }
   $('panel-info').hidden = true;
   app.compared = null;
   renderCompare($('compare-table'), null);
   app.known.clear();
   frontierPanel.set(null);
+}
+
+/// A published site's opening frame (opening.js's decoded file) for frontier point `point`,
+/// solve options `options`: drawn at once, framed (or at `camera`); the worker's evaluation of
+/// the same point replaces it later without moving the camera.
+function showOpening(o, point, options, camera) {
+  app.opening = o.header;
+  const result = { reportBytes: null, reportBlob: null, slimText: null, slim: o.report, geometry: withSurface(o.geometry, app.inputGeometry),
+    ms: 0, options, paneling: null, generation: app.worker.generation, opening: true };
+  app.needFit = false;
+  app.openingCamera = camera ?? null;
+  show(result, { fit: !camera });
+  if (camera) app.view?.setCamera(camera);
+  mark('opening');
+  document.dispatchEvent(new CustomEvent('paneling:shown', { detail: { point, summary: summaryOf(app.report) } }));
 }
 
 // ---------------------------------------------------------------- actions
@@ -231,7 +257,7 @@ async function load(input, { wait = true, reply = null, note = null } = {}) {
   try {
     const r = await (reply ?? app.worker.load(input));
     if (note) r.summary.message = note;
-    showInput(r);
+    showInput(r, { keepOpening: !!reply });
     setStatus('idle', `loaded ${r.summary.name}`);
     const saved = autosave({ now: true });
     if (wait) await saved;
@@ -364,8 +390,8 @@ const exportFile = makeExport({ app, setStatus, fail, uiOptions, isCancel });
 const compare = makeCompare({ app, $, setStatus, fail, stopRunning, uiOptions, isCancel, autosave });
 // Presentation mode, links to a view, publishing (publish.js and its zip library load on use).
 const present = makePresent({ app, copyLink: () => links.copyLink() });
-const links = makeLinks({ app, early, present, showError, setStatus, setControls });
-const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail })));
+const links = makeLinks({ app, early, present, showError, setStatus, setControls, showOpening });
+const publisher = () => import('./publish.js').then((m) => (publisher.p ??= m.makePublish({ app, uiOptions, setStatus, fail, views: () => present.views() })));
 
 // ---------------------------------------------------------------- wiring
 
@@ -430,45 +456,9 @@ function wire() {
   window.addEventListener('pagehide', () => autosave({ now: true }));
 }
 
-async function createView() {
-  const force = params.get('backend') === 'webgl2';
-  let canvas = $('canvas');
-  try {
-    return await View.create(canvas, force);
-  } catch (e) {
-    if (force) throw e;
-    // A canvas keeps its first context type: retry WebGL2 on a fresh canvas.
-    console.warn('WebGPU renderer failed, falling back to WebGL2:', e);
-    const fresh = canvas.cloneNode(false);
-    canvas.replaceWith(fresh);
-    return View.create(fresh, true);
-  }
-}
-
-/// Starts the renderer; once it is up it draws whatever was loaded or solved meanwhile.
-async function startView() {
-  try {
-    const view = await createView();
-    $('backend').textContent = view.backend === 'webgpu' ? 'WebGPU' : 'WebGL2';
-    $('backend').dataset.backend = view.backend;
-    view.onPick = (id) => {
-      view.setSelected(id);
-      ui.renderPanelInfo($('panel-info'), app.report, id);
-    };
-    view.onFrame = () => {
-      if (app.report && app.metrics.firstPaneling == null) app.metrics.firstPaneling = performance.now();
-    };
-    app.view = view;
-    mark('view');
-    if (app.shown) view.setResult(app.report, app.shown.geometry, { fit: true, thresholds: app.report.thresholds });
-    else if (app.inputGeometry) view.setInput(app.inputGeometry);
-    applyViewToggles();
-  } catch (e) {
-    $('backend').textContent = 'no renderer';
-    // The status line belongs to whatever the worker is doing meanwhile.
-    showError(`graphics: ${e.message ?? e} (the solver still works; results are shown in the tables)`, { status: false });
-  }
-}
+/// Starts the renderer (start-view.js); once it is up it draws whatever was loaded or solved
+/// meanwhile.
+const startView = () => startRenderer({ app, $, ui, early, forceWebgl2: params.get('backend') === 'webgl2', mark, applyViewToggles, showError, firstFrameDrawn });
 
 async function boot() {
   wire();
@@ -493,6 +483,8 @@ async function boot() {
   } else {
     if (first) {
       $('example').value = first.input.name;
+      // A published site draws its opening frame while the worker loads the model.
+      links.open(first.input);
       await load(first.input, { wait: false, reply: first.reply })
         .then(() => { mark('loaded'); return links.start(solve); }, () => links.start(null)).catch(() => {});
       await viewP;
