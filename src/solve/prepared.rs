@@ -41,7 +41,8 @@ pub async fn prepare(problem: &Problem, settings: &DepotSettings, progress: &mut
     let types = enabled_types(problem);
     let job = Job::Fits { types: types.clone(), segments: (0..problem.layout.faces.len()).collect() };
     let Done::Fits(fits) = mapper.map(problem, None, job, progress, span).await? else { unreachable!("a fits job returns fits") };
-    mapper.context(problem, &fits, &[settings.share, settings.candidate_share]);
+    // The candidate share first: the registrations that need it come first.
+    mapper.context(problem, &fits, &[settings.candidate_share, settings.share]);
     Ok(Prepared::assemble(problem, types, fits, settings.share))
 }
 

@@ -227,7 +227,12 @@ impl Session {
         };
         debug_assert_eq!(*have, id);
         let problem = &self.problem.as_ref().expect("checked by prepared_key").1;
-        let prep = Prepared::assemble(problem, ctx.types.clone(), ctx.fits.clone(), share);
+        // The same fits prepared at another share or kink threshold give these at the cost of
+        // the sites alone ([`Prepared::with_share`] equals a new assembly of the same fits).
+        let prep = match self.shards.prepared.iter().find(|(k, _)| k.0 == id) {
+            Some((_, other)) => other.with_share(problem, share),
+            None => Prepared::assemble(problem, ctx.types.clone(), ctx.fits.clone(), share),
+        };
         if self.shards.prepared.len() >= PREPARED_MAX {
             self.shards.prepared.clear();
         }
