@@ -4,7 +4,7 @@
 //! so an exact single-mold surface gets its one mold), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, signature_distance, Fit, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -193,9 +193,13 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
     let kept_covers: Vec<Vec<Vec<Cover>>> = kept.iter().map(|k| covers.by_ref().take(k.len()).collect()).collect();
     // A segment whose own fit is acceptable but that no kept candidate covers (it was merged
     // into a neighbour in signature space that does not fit it) gets its own, in segment
-    // order, where the own fits taken before did not cover it. Registered in rounds (map stages)
-    // of the next `mapper.width()` still uncovered segments of each type: a segment that an
-    // earlier one of its round turns out to cover is skipped, as if never registered.
+    // order, where the own fits taken before did not cover it. Registered in rounds (map
+    // stages): each type's next still uncovered segments, as long as their signatures lie
+    // farther apart than the registration radius (a candidate covers only segments within it,
+    // so none of a round covers another and each is taken as in the sequential order), at most
+    // `ROUND_PER_WORKER × mapper.width()` of them.
+    let radius = settings.pair_radius * delta;
+    let apart = |ti: usize, a: usize, b: usize| signature_distance(&prep.fits[a].sigs[ti], &prep.fits[b].sigs[ti]) > radius * (1.0 + 1e-6);
     let mut covered: Vec<Vec<bool>> = (0..nt).map(|ti| {
         let mut c = vec![false; prep.fits.len()];
         for (f, _, b) in kept_covers[ti].iter().flatten() {
@@ -209,14 +213,16 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
     loop {
         let mut round: Vec<(usize, usize)> = Vec::new();
         for ti in (0..nt).filter(|&ti| curved(ti)) {
-            let mut taken = 0;
-            while next[ti] < prep.fits.len() && taken < mapper.width() {
+            let first = round.len();
+            while next[ti] < prep.fits.len() && round.len() - first < ROUND_PER_WORKER * mapper.width() {
                 let f = next[ti];
-                next[ti] += 1;
                 if !covered[ti][f] && prep.fits[f].bad[ti] <= 1.0 {
+                    if !round[first..].iter().all(|&(_, g)| apart(ti, f, g)) {
+                        break;
+                    }
                     round.push((ti, f));
-                    taken += 1;
                 }
+                next[ti] += 1;
             }
         }
         if round.is_empty() {
@@ -225,9 +231,7 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
         let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: anchor(ti, f) }).collect();
         let Done::Coverage(round_covers) = mapper.map(problem, Some(prep), job(items), progress, (0.65, 0.7)).await? else { unreachable!("a coverage job returns coverages") };
         for ((ti, f), covers) in round.into_iter().zip(round_covers) {
-            if covered[ti][f] {
-                continue;
-            }
+            debug_assert!(!covered[ti][f], "a round's segments do not cover each other");
             for (g, _, b) in &covers {
                 covered[ti][*g] |= *b <= 1.0;
             }
@@ -265,6 +269,9 @@ fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment 
     let fallback = vec![custom; problem.layout.faces.len()];
     discrete::solve(&Instance { mold_cost: &mold_cost, panel_cost: &panel_cost, covers: &covers, fallback: &fallback })
 }
+
+/// Own-fit fallbacks registered per type and round, per item run at once (see `candidates`).
+const ROUND_PER_WORKER: usize = 8;
 
 /// Refits each open non-plane mold over its panels; the refitted shape becomes a new candidate
 /// (registered to its neighbourhood). Returns the new candidates with all their registrations
