@@ -142,7 +142,10 @@ pub async fn solve_problem_on(
     warm: &mut Option<Warm>,
     mapper: &dyn stages::Mapper,
 ) -> Result<Solution, Error> {
+    // A warm solve's kept fits judged at the new limits: part of its `fit` stage.
+    let t = Stopwatch::start();
     let (kept, mut known) = Warm::split(warm.take(), problem);
+    seconds_add(&mut seconds, "fit", t.seconds());
     let warm_started = kept.is_some() && options.method == Method::Solve;
     let mut taken: Option<String> = None;
     if progress.cancelled() {
