@@ -36,11 +36,12 @@ function startWorker() {
 
 export class SolverWorker {
   /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned
-  /// already). `helpers`: how many more workers each solve is split over (0: none).
-  constructor({ onCrash, helpers = 0 } = {}) {
+  /// already). `helpers`: how many more workers each solve is split over (0: none), started
+  /// with the first solve when `lazyHelpers`.
+  constructor({ onCrash, helpers = 0, lazyHelpers = false } = {}) {
     this.onCrash = onCrash ?? (() => {});
     // A helper's crash costs its shard a rerun, not an error on the page.
-    this.shards = helpers > 0 ? new ShardPool(helpers, () => new SolverWorker({ onCrash: (msg) => console.warn('a solver helper restarted:', msg) })) : null;
+    this.shards = helpers > 0 ? new ShardPool(helpers, () => new SolverWorker({ onCrash: (msg) => console.warn('a solver helper restarted:', msg) }), { lazy: lazyHelpers }) : null;
     this.input = null;      // what the page last loaded: {type, name} or {type, files, roles}
     this.loaded = null;     // the input this worker instance has loaded
     this.generation = 0;    // bumped by every restart: work begun before it is stale

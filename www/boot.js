@@ -18,7 +18,8 @@ const published = isPublished();
 // Crashes before main.js is up (a worker that cannot start, say) wait for its handler.
 const crashes = [];
 // The solving worker, and its helpers: one solve runs over one worker per core (?workers=N).
-const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a), helpers: workerCount(params) - 1 });
+// A published demo opens on its stored panelings: its helpers start with its first solve.
+const worker = new SolverWorker({ onCrash: (...a) => crashes.push(a), helpers: workerCount(params) - 1, lazyHelpers: published });
 const saved = params.has('fresh') || published || isLink(params) ? Promise.resolve(null) : loadSession();
 const name = params.get('example') ?? 'facade';
 /// A published site's files, fetched at once: the frontier's text and the opening frame's bytes

@@ -20,9 +20,13 @@ export function workerCount(params = new URLSearchParams(globalThis.location?.se
 const RETRIES = 2;
 
 export class ShardPool {
-  /// `spawn()` makes a SolverWorker (a helper).
-  constructor(size, spawn) {
-    this.helpers = Array.from({ length: size }, () => ({ w: spawn(), gen: -1, options: null, context: null, chain: Promise.resolve() }));
+  /// `spawn()` makes a SolverWorker (a helper). `lazy`: the helpers start with the first solve
+  /// (a published demo opens on stored panelings: its helpers would only slow its first frame).
+  constructor(size, spawn, { lazy = false } = {}) {
+    this.count = size;
+    this.spawn = spawn;
+    this.helpers = [];
+    if (!lazy) this.start();
     this.options = null;   // the current solve's options (JSON text)
     this.context = null;   // its fits: {id, bytes, shares}
     this.stats = { jobs: 0, retries: 0, running: 0 };
@@ -30,11 +34,21 @@ export class ShardPool {
   }
 
   get size() {
-    return this.helpers.length;
+    return this.count;
+  }
+
+  /// Spawns the helpers (once).
+  start() {
+    while (this.helpers.length < this.count) {
+      const w = this.spawn();
+      if (this.input) w.input = this.input;
+      this.helpers.push({ w, gen: -1, options: null, context: null, chain: Promise.resolve() });
+    }
   }
 
   /// The page loaded `input`: every helper loads it too (now, beside the solving worker).
   load(input) {
+    this.input = input;
     for (const h of this.helpers) {
       h.w.input = input;
       this.enqueue(h, () => h.w.ensureLoaded()).catch(() => {});
@@ -43,6 +57,8 @@ export class ShardPool {
 
   /// A split solve of `input` with `options` begins: the helpers build its problem at once.
   begin(input, options) {
+    this.input = input;
+    this.start();
     const { candidates, warm, ...rest } = options ?? {};
     this.options = JSON.stringify(rest);
     for (const h of this.helpers) {

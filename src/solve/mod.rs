@@ -157,6 +157,9 @@ pub async fn solve_problem_on(
         seconds_add(seconds, name, stage.seconds());
         stage = Stopwatch::start();
     };
+    // The paneling, and its evaluation where the solver made one (finish re-uses it).
+    let mut evaluated: Option<Evaluation> = None;
+    let mut verify_s = 0.0;
     let paneling = match options.method {
         Method::Custom => Paneling::all_custom(problem),
         method => {
@@ -197,7 +200,11 @@ pub async fn solve_problem_on(
                             (best, registered) = (alt, reg2);
                         }
                     }
-                    let (best, from, valid) = Warm::cheapest(problem, best, &known);
+                    let t = Stopwatch::start();
+                    let (best, from, ev) = Warm::cheapest(problem, best, &known);
+                    verify_s += t.seconds();
+                    let valid = ev.valid();
+                    evaluated = Some(ev);
                     if let Some(k) = from {
                         taken = Some(format!(
                             "the paneling solved at kink {}°, divergence {} mm, deviation {} mm is valid here and cheaper than this solve's: shown instead",
@@ -218,7 +225,8 @@ pub async fn solve_problem_on(
     };
     progress.report("verify", 0.95);
     let t = Stopwatch::start();
-    let mut out = finish(problem, &paneling, &mut seconds, clock);
+    let ev = evaluated.unwrap_or_else(|| evaluate(problem, &paneling));
+    let mut out = finish_evaluated(problem, &paneling, ev, &mut seconds, clock);
     if warm_started {
         out.report.messages.push("warm-started from the previous solve of this input (its fits and registrations re-judged at the new kink limits): a cold solve can differ".into());
     }
@@ -228,7 +236,7 @@ pub async fn solve_problem_on(
         *warm = Some(Warm::with_known(problem, known));
     }
     // finish built the report from `seconds`: the verify time goes into the report itself.
-    out.report.seconds.insert("verify".to_string(), t.seconds());
+    out.report.seconds.insert("verify".to_string(), verify_s + t.seconds());
     progress.report("done", 1.0);
     Ok(out)
 }
@@ -412,13 +420,15 @@ fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {
 
 /// Evaluates a paneling and writes its report and meshes.
 pub fn finish(problem: &Problem, paneling: &Paneling, seconds: &mut BTreeMap<String, f64>, clock: Stopwatch) -> Solution {
-    let ev = evaluate(problem, paneling);
-    let panel_meshes = (0..paneling.panels.len())
-        .map(|i| {
-            let (positions, triangles) = paneling.panel_mesh(problem, i, MESH_RESOLUTION);
-            PanelMesh { positions, triangles }
-        })
-        .collect();
+    finish_evaluated(problem, paneling, evaluate(problem, paneling), seconds, clock)
+}
+
+/// [`finish`] with the paneling's evaluation already made.
+pub fn finish_evaluated(problem: &Problem, paneling: &Paneling, ev: Evaluation, seconds: &mut BTreeMap<String, f64>, clock: Stopwatch) -> Solution {
+    let panel_meshes = crate::par::map_range(0..paneling.panels.len(), |i| {
+        let (positions, triangles) = paneling.panel_mesh(problem, i, MESH_RESOLUTION);
+        PanelMesh { positions, triangles }
+    });
     seconds.insert("total".to_string(), clock.seconds());
     let report = build_report(problem, paneling, &ev, seconds.clone());
     Solution { report, panel_meshes, paneling: paneling.clone() }

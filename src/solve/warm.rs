@@ -14,7 +14,7 @@
 //! known valid at tighter-or-equal thresholds.
 
 use crate::problem::Problem;
-use crate::quality::metrics::evaluate;
+use crate::quality::metrics::{evaluate, Evaluation};
 use crate::solution::Paneling;
 
 use super::candidates::Candidate;
@@ -153,9 +153,10 @@ impl Warm {
 
     /// The cheapest of `best` (when valid) and the `known` panelings no looser than `problem`'s
     /// thresholds that are valid at them (evaluated here); `best` when none is. Also returns
-    /// the known entry taken, if one was, and whether the result is valid.
-    pub(crate) fn cheapest<'a>(problem: &Problem, best: Paneling, known: &'a [Known]) -> (Paneling, Option<&'a Known>, bool) {
-        let valid = evaluate(problem, &best).valid();
+    /// the known entry taken, if one was, and the result's evaluation.
+    pub(crate) fn cheapest<'a>(problem: &Problem, best: Paneling, known: &'a [Known]) -> (Paneling, Option<&'a Known>, Evaluation) {
+        let ev = evaluate(problem, &best);
+        let valid = ev.valid();
         let best_cost = if valid { best.cost(problem) } else { f64::INFINITY };
         let mut order: Vec<(f64, usize)> = known
             .iter()
@@ -166,11 +167,12 @@ impl Warm {
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for (_, i) in order {
-            if evaluate(problem, &known[i].paneling).valid() {
-                return (known[i].paneling.clone(), Some(&known[i]), true);
+            let k = evaluate(problem, &known[i].paneling);
+            if k.valid() {
+                return (known[i].paneling.clone(), Some(&known[i]), k);
             }
         }
-        (best, None, valid)
+        (best, None, ev)
     }
 }
 
