@@ -40,6 +40,10 @@ pub struct SeamSite {
     /// Curve points on F (before displacement) and F's normal there.
     pub curve_points: Vec<DVec3>,
     pub normals: Vec<DVec3>,
+    /// F's closest point to each curve point (the curve point lies on F up to the facets' sag)
+    /// and its distance (the sag).
+    pub feet: Vec<DVec3>,
+    pub sags: Vec<f64>,
 }
 
 pub struct Problem {
@@ -184,8 +188,14 @@ impl Problem {
         let edges: Vec<SeamSite> = crate::par::map_range(0..layout.edges.len(), |e| {
             let [a, b] = layout.edges[e].vertices.map(|i| layout.vertices[i as usize]);
             let curve_points = edge_curve_points(&surface, a, b, n);
-            let normals = curve_points.iter().map(|&c| surface.closest(c).normal).collect();
-            SeamSite { edge: e, curve_points, normals }
+            let hits: Vec<_> = curve_points.iter().map(|&c| surface.closest(c)).collect();
+            SeamSite {
+                edge: e,
+                normals: hits.iter().map(|h| h.normal).collect(),
+                feet: hits.iter().map(|h| h.point).collect(),
+                sags: hits.iter().map(|h| h.distance).collect(),
+                curve_points,
+            }
         });
         if let Some(a) = p.sharp_auto_deg {
             let cps: Vec<Vec<DVec3>> = edges.iter().map(|e| e.curve_points.clone()).collect();

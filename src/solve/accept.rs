@@ -67,18 +67,19 @@ pub struct SiteGeometry {
 pub fn site_geometry(problem: &Problem, reference: &(dyn Fn(usize, usize) -> DVec3 + Sync)) -> Vec<Vec<SiteGeometry>> {
     crate::par::map_range(0..problem.layout.edges.len(), |e| {
         let edge = &problem.layout.edges[e];
-        problem.edges[e].curve_points.iter().enumerate().map(|(k, &c)| {
+        let site = &problem.edges[e];
+        (0..site.curve_points.len()).map(|k| {
             if !edge.is_seam() {
                 return SiteGeometry { sag: 0.0, normal: DVec3::Z, custom_angle: 0.0 };
             }
-            let sag = problem.surface.distance(c);
+            let sag = site.sags[k];
             if edge.sharp.is_some() {
                 return SiteGeometry { sag, normal: DVec3::Z, custom_angle: 0.0 };
             }
             let r = reference(e, k);
             // The custom panel's normal exactly as the evaluation takes it: at F's closest
             // point to the curve point (see `Paneling::project`).
-            let foot = problem.surface.closest(c).point;
+            let foot = site.feet[k];
             let custom_angle = edge.faces.iter().map(|&f| {
                 let n = normal_on_side(&problem.surface, foot, problem.segments[f as usize].fan.centre);
                 m::atan2(n.cross(r).length(), n.dot(r))

@@ -175,14 +175,15 @@ impl Session {
         Ok(())
     }
 
-    /// A helper: keeps the fits of a solve (`bytes`, a [`Context`]) and assembles them at
-    /// each of `shares` on the current problem, ahead of the jobs that need them.
+    /// A helper: keeps the fits of a solve (`bytes`, a [`Context`]) and assembles them at the
+    /// first of `shares` on the current problem, ahead of the jobs that need it (at the others
+    /// when a job needs them: from the first, at the cost of the sites alone).
     pub fn shard_context(&mut self, bytes: &[u8], shares: &[f64]) -> Result<(), JsError> {
         let id = crate::io::frontier::fnv1a64(bytes);
         if self.shards.context.as_ref().is_none_or(|(have, _)| *have != id) {
             self.shards.context = Some((id, Context::decode(bytes).map_err(err)?));
         }
-        for &s in shares {
+        if let Some(&s) = shares.first() {
             self.prepared_at(id, s)?;
         }
         Ok(())
