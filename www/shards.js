@@ -42,7 +42,7 @@ export class ShardPool {
     while (this.helpers.length < this.count) {
       const w = this.spawn();
       if (this.input) w.input = this.input;
-      this.helpers.push({ w, gen: -1, options: null, context: null, chain: Promise.resolve() });
+      this.helpers.push({ w, gen: -1, loaded: null, options: null, context: null, chain: Promise.resolve() });
     }
   }
 
@@ -75,10 +75,12 @@ export class ShardPool {
     return p;
   }
 
-  /// Sends helper `h` what it lacks for the current solve: the input, the problem, the fits.
+  /// Sends helper `h` what it lacks for the current solve: the input, the problem, the fits
+  /// (a respawned helper, or one that loaded another input since, holds neither of the last two).
   async prime(h) {
     const w = h.w;
-    if (h.gen !== w.generation) Object.assign(h, { gen: w.generation, options: null, context: null });
+    await w.ensureLoaded();
+    if (h.gen !== w.generation || h.loaded !== w.loaded) Object.assign(h, { gen: w.generation, loaded: w.loaded, options: null, context: null });
     if (this.options && h.options !== this.options) {
       await w.afterLoad({ type: 'shard-problem', options: JSON.parse(this.options) });
       h.options = this.options;

@@ -223,10 +223,10 @@ impl Session {
         if self.shards.prepared.contains_key(&key) {
             return Ok(());
         }
-        let Some((have, ctx)) = self.shards.context.as_ref().filter(|(have, _)| *have == id) else {
+        let Some((_, ctx)) = self.shards.context.as_ref().filter(|(have, _)| *have == id) else {
+            // www/shards.js sends the fits again on this message.
             return Err(err(format!("no-context: this solver worker does not hold the fits {id:016x} the job needs")));
         };
-        debug_assert_eq!(*have, id);
         let problem = &self.problem.as_ref().expect("checked by prepared_key").1;
         // The same fits prepared at another share or kink threshold give these at the cost of
         // the sites alone ([`Prepared::with_share`] equals a new assembly of the same fits).
