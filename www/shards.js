@@ -58,6 +58,8 @@ export class ShardPool {
   /// A split solve of `input` with `options` begins: the helpers build its problem at once.
   begin(input, options) {
     this.input = input;
+    // The fits of an earlier solve are not this one's: it sends its own.
+    this.context = null;
     this.start();
     const { candidates, warm, ...rest } = options ?? {};
     this.options = JSON.stringify(rest);

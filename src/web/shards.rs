@@ -228,6 +228,9 @@ impl Session {
             return Err(err(format!("no-context: this solver worker does not hold the fits {id:016x} the job needs")));
         };
         let problem = &self.problem.as_ref().expect("checked by prepared_key").1;
+        if ctx.fits.len() != problem.segments.len() {
+            return Err(err(format!("no-context: the fits {id:016x} are of another model ({} segments, the problem has {})", ctx.fits.len(), problem.segments.len())));
+        }
         // The same fits prepared at another share or kink threshold give these at the cost of
         // the sites alone ([`Prepared::with_share`] equals a new assembly of the same fits).
         let prep = match self.shards.prepared.iter().find(|(k, _)| k.0 == id) {
