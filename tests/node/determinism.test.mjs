@@ -3,36 +3,20 @@
 // project with the same seed as the native CLI; the two reports must agree: same structure and
 // strings, every number within 1e-9 (in practice bit for bit: src/math.rs). The `seconds`
 // timing fields are left out. Needs `npm run build` (dist/) and cargo (builds the CLI if missing).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { smallInput } from '../browser/helpers.mjs';
+import { setup } from './wasm-cli.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const pkg = path.join(root, 'dist/pkg');
 const TOL = 1e-9;
-let wasm, bin, dir;
-
-before(async () => {
-  assert.ok(fs.existsSync(path.join(pkg, 'paneling_worker_bg.wasm')), 'dist/pkg missing: run `npm run build` first');
-  wasm = await import(path.join(pkg, 'paneling_worker.js'));
-  wasm.initSync({ module: fs.readFileSync(path.join(pkg, 'paneling_worker_bg.wasm')) });
-  // The native CLI (dev profile, as `cargo test` leaves it; a no-op build when up to date).
-  execFileSync('cargo', ['build', '--quiet', '--bin', 'paneling'], { cwd: root, stdio: ['ignore', 'inherit', 'inherit'] });
-  bin = path.join(process.env.CARGO_TARGET_DIR ?? path.join(root, 'target'), 'debug', 'paneling');
-  dir = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-det-'));
-});
-after(() => { if (dir) fs.rmSync(dir, { recursive: true, force: true }); });
-
-const native = (...args) => execFileSync(bin, args, { cwd: dir, stdio: ['ignore', 'ignore', 'pipe'] });
+const env = setup('paneling-det-');
+const native = (...args) => env.native(...args);
 
 /// Solves in wasm: `files` are [name, bytes]; with two, the first is the surface.
 function wasmSolve(files, options = {}) {
-  const s = new wasm.Session();
+  const s = new env.wasm.Session();
   try {
     for (const [name, bytes] of files) s.add_file(name, bytes);
     s.load_files(files.length === 2 ? files[0][0] : undefined, undefined);
@@ -87,10 +71,10 @@ test('the comparison finds a difference of 1e-8 and ignores `seconds`', () => {
 
 test('a small cylinder patch (two OBJ files) gives the same report natively and in wasm', () => {
   const { surface, layout } = smallInput(4, 3);
-  fs.writeFileSync(path.join(dir, 'patch.obj'), surface);
-  fs.writeFileSync(path.join(dir, 'patch-layout.obj'), layout);
+  fs.writeFileSync(path.join(env.dir, 'patch.obj'), surface);
+  fs.writeFileSync(path.join(env.dir, 'patch-layout.obj'), layout);
   native('solve', '--surface', 'patch.obj', '--layout', 'patch-layout.obj', '--seed', '7', '--out', 'small.json');
-  const nat = JSON.parse(fs.readFileSync(path.join(dir, 'small.json'), 'utf8'));
+  const nat = JSON.parse(fs.readFileSync(path.join(env.dir, 'small.json'), 'utf8'));
   const web = wasmSolve([['patch.obj', Buffer.from(surface)], ['patch-layout.obj', Buffer.from(layout)]], { seed: 7 });
   assert.equal(nat.panels.length, 12);
   assertSame(nat, web, 'patch');
@@ -98,8 +82,8 @@ test('a small cylinder patch (two OBJ files) gives the same report natively and 
 
 test('the page\'s Compare rows (planar quads, strips) match `paneling baseline --method pq|strips`', () => {
   // Runs after the patch test: patch.obj and patch-layout.obj are in `dir`.
-  const files = ['patch.obj', 'patch-layout.obj'].map((f) => [f, fs.readFileSync(path.join(dir, f))]);
-  const s = new wasm.Session();
+  const files = ['patch.obj', 'patch-layout.obj'].map((f) => [f, fs.readFileSync(path.join(env.dir, f))]);
+  const s = new env.wasm.Session();
   let rows;
   try {
     for (const [name, bytes] of files) s.add_file(name, bytes);
@@ -112,7 +96,7 @@ test('the page\'s Compare rows (planar quads, strips) match `paneling baseline -
   for (const row of rows) {
     assert.equal(row.error, null, row.method);
     native('baseline', ...runs[row.method], '--surface', 'patch.obj', '--layout', 'patch-layout.obj', '--out', `${row.method}.json`);
-    const r = JSON.parse(fs.readFileSync(path.join(dir, `${row.method}.json`), 'utf8'));
+    const r = JSON.parse(fs.readFileSync(path.join(env.dir, `${row.method}.json`), 'utf8'));
     const nat = { total_cost: r.total_cost, panels: r.panels.length, molds: r.molds.length, panels_by_type: r.summary.panels_by_type,
       max_divergence_mm: r.summary.max_divergence_mm, max_kink_deg: r.summary.max_kink_deg, max_deviation_mm: r.summary.max_deviation_mm, valid: r.valid };
     const web = Object.fromEntries(Object.keys(nat).map((k) => [k, row[k]]));
@@ -124,9 +108,9 @@ test('the page\'s Compare rows (planar quads, strips) match `paneling baseline -
 
 test('facade: the built-in example is the same project, and solves to the same report', () => {
   native('example', 'facade', '--out', 'facade');
-  const projectText = fs.readFileSync(path.join(dir, 'facade/project.paneling.json'), 'utf8');
+  const projectText = fs.readFileSync(path.join(env.dir, 'facade/project.paneling.json'), 'utf8');
   // The page's example (generated in wasm) is the CLI's example byte for byte.
-  const s = new wasm.Session();
+  const s = new env.wasm.Session();
   try {
     s.load_example('facade');
     assert.equal(s.export('project-json', '{}'), projectText, 'the facade dataset generated in wasm equals the native one');
@@ -134,7 +118,7 @@ test('facade: the built-in example is the same project, and solves to the same r
     s.free();
   }
   native('solve', 'facade/project.paneling.json', '--out', 'facade.json');
-  const nat = JSON.parse(fs.readFileSync(path.join(dir, 'facade.json'), 'utf8'));
+  const nat = JSON.parse(fs.readFileSync(path.join(env.dir, 'facade.json'), 'utf8'));
   const web = wasmSolve([['project.paneling.json', Buffer.from(projectText)]]);
   assert.equal(nat.panels.length, 400);
   assert.ok(nat.molds.length > 10, 'several molds of several types');

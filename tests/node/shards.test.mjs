@@ -4,37 +4,22 @@
 // `dispatch` does here: the helpers get the solve's options, the fits ahead of the jobs that need
 // them, and each shard, and their results go back in order). Reports are compared as JSON
 // with `seconds` left out, bit for bit. Needs `npm run build` (dist/) and cargo.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { smallInput } from '../browser/helpers.mjs';
+import { setup } from './wasm-cli.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const pkg = path.join(root, 'dist/pkg');
-let wasm, bin, dir;
-
-before(async () => {
-  assert.ok(fs.existsSync(path.join(pkg, 'paneling_worker_bg.wasm')), 'dist/pkg missing: run `npm run build` first');
-  wasm = await import(path.join(pkg, 'paneling_worker.js'));
-  wasm.initSync({ module: fs.readFileSync(path.join(pkg, 'paneling_worker_bg.wasm')) });
-  execFileSync('cargo', ['build', '--quiet', '--bin', 'paneling'], { cwd: root, stdio: ['ignore', 'inherit', 'inherit'] });
-  bin = path.join(process.env.CARGO_TARGET_DIR ?? path.join(root, 'target'), 'debug', 'paneling');
-  dir = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-shards-'));
-});
-after(() => { if (dir) fs.rmSync(dir, { recursive: true, force: true }); });
-
-const native = (...args) => execFileSync(bin, args, { cwd: dir, stdio: ['ignore', 'ignore', 'pipe'] });
+const env = setup('paneling-shards-');
+const native = (...args) => env.native(...args);
 
 /// The report's JSON text without its `seconds` (the only part that may differ).
 const canonical = (report) => JSON.stringify(report, (k, v) => (k === 'seconds' ? undefined : v));
 
 /// `workers` Sessions with `load(session)` applied; returns {solve(options) → report, stats}.
 function pool(workers, load) {
-  const [main, ...helpers] = Array.from({ length: workers }, () => { const s = new wasm.Session(); load(s); return s; });
+  const [main, ...helpers] = Array.from({ length: workers }, () => { const s = new env.wasm.Session(); load(s); return s; });
   const stats = { jobs: 0, shards: 0, contexts: 0 };
   const dispatch = (kind, payload) => {
     if (kind === 'context') {
@@ -52,7 +37,7 @@ function pool(workers, load) {
     async solve(options = {}) {
       for (const h of helpers) h.shard_problem(JSON.stringify(options));
       const task = main.solve_task(JSON.stringify(options));
-      const done = await wasm.run_solve(task, () => {}, dispatch, helpers.length);
+      const done = await env.wasm.run_solve(task, () => {}, dispatch, helpers.length);
       return JSON.parse(new TextDecoder().decode(main.finish_solve(done).report));
     },
     free() { for (const s of [main, ...helpers]) s.free(); },
@@ -72,12 +57,12 @@ async function solveOn(workers, load, runs) {
 
 test('a small patch: 1, 2 and 4 workers and the CLI with 1 and 2 threads give one report', async () => {
   const { surface, layout } = smallInput(6, 4);
-  fs.writeFileSync(path.join(dir, 'patch.obj'), surface);
-  fs.writeFileSync(path.join(dir, 'patch-layout.obj'), layout);
+  fs.writeFileSync(path.join(env.dir, 'patch.obj'), surface);
+  fs.writeFileSync(path.join(env.dir, 'patch-layout.obj'), layout);
   const load = (s) => { s.add_file('patch.obj', Buffer.from(surface)); s.add_file('patch-layout.obj', Buffer.from(layout)); s.load_files('patch.obj', undefined); };
   const nat = [1, 2].map((t) => {
     native('--threads', String(t), 'solve', '--surface', 'patch.obj', '--layout', 'patch-layout.obj', '--seed', '7', '--out', `patch-${t}.json`);
-    return canonical(JSON.parse(fs.readFileSync(path.join(dir, `patch-${t}.json`), 'utf8')));
+    return canonical(JSON.parse(fs.readFileSync(path.join(env.dir, `patch-${t}.json`), 'utf8')));
   });
   assert.equal(nat[0], nat[1], 'the CLI with 1 and 2 threads');
   for (const workers of [1, 2, 4]) {
@@ -92,7 +77,7 @@ test('facade, cold and warm (kink 1° → 1.5°): 1, 2 and 4 workers and the CLI
   native('example', 'facade', '--out', 'facade');
   const nat = [1, 2].map((t) => {
     native('--threads', String(t), 'solve', 'facade/project.paneling.json', '--out', `facade-${t}.json`);
-    return canonical(JSON.parse(fs.readFileSync(path.join(dir, `facade-${t}.json`), 'utf8')));
+    return canonical(JSON.parse(fs.readFileSync(path.join(env.dir, `facade-${t}.json`), 'utf8')));
   });
   assert.equal(nat[0], nat[1], 'the CLI with 1 and 2 threads');
   const load = (s) => s.load_example('facade');
