@@ -41,7 +41,7 @@ async function once(browser, srv, example, workers) {
     await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
     const first = await page.evaluate(() => {
       const m = window.paneling.metrics();
-      return { firstPaneling: m.firstPaneling, solve: m.solves[0], workers: m.workers, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
+      return { firstPaneling: m.firstPaneling, solve: m.solves[0], workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
     });
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
     const warm = await page.evaluate(async (kink) => {
@@ -72,7 +72,7 @@ async function main() {
         for (const w of o.workers) {
           const x = await once(browser, srv, example, w);
           results[example][w].push(x);
-          console.log(`# ${example}, ${w} worker(s), run ${r + 1}: first paneling ${s(x.firstPaneling)} s, solve ${s(x.solve)} s (cost ${x.cost.toFixed(1)}), warm re-solve ${s(x.warm.ms)} s on screen (${s(x.warm.worker)} s in the worker)`);
+          console.log(`# ${example}, ${w} worker(s), run ${r + 1}: first paneling ${s(x.firstPaneling)} s, solve ${s(x.solve)} s (cost ${x.cost.toFixed(1)}), warm re-solve ${s(x.warm.ms)} s on screen (${s(x.warm.worker)} s in the worker)${w > 1 ? `; opening solve's chunks: ${x.shards.jobs} sent, ${x.shards.retries} taken back, ${x.shards.here} run by the solving worker` : ''}`);
         }
       }
       const base = median(results[example][o.workers[0]].map((x) => x.solve));

@@ -46,6 +46,8 @@ export class SolverWorker {
     this.loaded = null;     // the input this worker instance has loaded
     this.generation = 0;    // bumped by every restart: work begun before it is stale
     this.reason = null;     // why the last restart happened
+    this.onRestart = null;  // called after every restart (a helper's pool joins it again)
+    this.onBusy = null;     // a helper's chunks running: onBusy(0 | 1)
     this.spawn();
   }
 
@@ -65,6 +67,7 @@ export class SolverWorker {
 
   receive(m) {
     if (m.type === 'ready') { this.onReady(); return; }
+    if (m.type === 'shard-busy') { this.onBusy?.(m.running); return; }
     const p = this.pending.get(m.id);
     if (m.type === 'error' && m.panic) {
       if (p) { this.pending.delete(m.id); p.reject(new Error(m.message)); }
@@ -73,11 +76,7 @@ export class SolverWorker {
     }
     if (!p) return;
     if (m.type === 'progress') { p.onProgress?.(m.stage, m.fraction); return; }
-    if (m.type === 'shard-context' || m.type === 'shard-jobs') {
-      if (this.shards) this.shards.handle(this, m);
-      else if (m.type === 'shard-jobs') this.worker.postMessage({ type: 'shard-results', token: m.token, error: 'this page has no helper workers' });
-      return;
-    }
+    if (m.type === 'shard-stats') { this.shards?.noteStats(m); return; }
     this.pending.delete(m.id);
     if (m.type === 'error') p.reject(new Error(m.message));
     else p.resolve(m);
@@ -91,12 +90,14 @@ export class SolverWorker {
   /// Terminates the worker (rejecting what is in flight with `reason`) and starts a fresh one.
   restart(reason = new Error('cancelled')) {
     this.worker.terminate();
-    this.shards?.cancel(reason);
     const pending = this.pending;
     this.generation++;
     this.reason = reason;
     this.spawn();
+    // The helpers drop the chunks of the solve that ended here.
+    this.shards?.ownerRestarted(this);
     for (const p of pending.values()) p.reject(reason);
+    this.onRestart?.();
   }
 
   get busy() {
@@ -141,8 +142,13 @@ export class SolverWorker {
   solve(options, onProgress) {
     counters.solver_runs++;
     const helpers = this.shards?.size ?? 0;
-    if (helpers) this.shards.begin(this.input, options);
-    return this.afterLoad({ type: 'solve', options, helpers }, { onProgress });
+    let key = '';
+    if (helpers) {
+      const b = this.shards.begin(this, this.input, options);
+      key = b.key;
+      if (b.ports.length) this.worker.postMessage({ type: 'shard-ports', ports: b.ports }, b.ports.map((p) => p.port));
+    }
+    return this.afterLoad({ type: 'solve', options, helpers, key }, { onProgress });
   }
 
   /// The side-by-side comparison: {rows} (see src/web/compare.rs).

@@ -1,11 +1,11 @@
-// The page's side of one solve split over its workers (src/web/shards.rs): the solving worker
-// posts the fits of the solve ('shard-context') and the shards of each map stage ('shard-jobs');
-// this pool of helper workers runs them and posts the results back in order. Each helper holds
-// the page's input and builds the same problem from the solve's options ('shard-problem'), so
-// every shard's result is what the solving worker would have computed. A helper that dies
-// mid-solve (a crash, or stopped) is respawned by its SolverWorker and given its shard again.
-// Messages go through the page (no shared memory: static hosts cannot send the COOP/COEP
-// headers it needs).
+// The page's side of one solve split over its workers (src/web/schedule.rs): a pool of helper
+// workers, each holding the page's input and building the same problem as the solving worker
+// from the solve's options ('shard-problem'), and joined to the solving worker by a
+// MessageChannel of its own ('shard-port' / 'shard-ports'), over which the solving worker sends
+// the solve's fits and chunks of each map stage and the helper answers. The page is not on that
+// path: a page busy drawing delays no chunk. A helper that dies mid-solve (a crash, or stopped)
+// is respawned by its SolverWorker and joined again; the solving worker takes back what it held.
+// No shared memory: static hosts cannot send the COOP/COEP headers it needs.
 
 /// How many workers one solve uses: `?workers=N` (1: the solving worker alone), else one per
 /// core up to MAX_DEFAULT (each worker holds its own copy of the problem).
@@ -16,9 +16,6 @@ export function workerCount(params = new URLSearchParams(globalThis.location?.se
   return Math.max(1, Math.min(navigator.hardwareConcurrency || 2, MAX_DEFAULT));
 }
 
-/// Tries of one shard on respawned helpers before the solve fails.
-const RETRIES = 2;
-
 export class ShardPool {
   /// `spawn()` makes a SolverWorker (a helper). `lazy`: the helpers start with the first solve
   /// (a published demo opens on stored panelings: its helpers would only slow its first frame).
@@ -26,11 +23,13 @@ export class ShardPool {
     this.count = size;
     this.spawn = spawn;
     this.helpers = [];
+    this.owner = null;     // the SolverWorker whose solves the helpers serve
+    this.key = null;       // the current solve's problem: its options without candidates (JSON)
+    // Chunks sent to helpers, taken back from them and run by the solving worker (it counts
+    // them per solve: `base` holds the earlier solves'), and the chunks running in helpers now.
+    this.stats = { jobs: 0, retries: 0, running: 0, here: 0 };
+    this.base = { jobs: 0, retries: 0, here: 0 };
     if (!lazy) this.start();
-    this.options = null;   // the current solve's options (JSON text)
-    this.context = null;   // its fits: {id, bytes, shares}
-    this.stats = { jobs: 0, retries: 0, running: 0 };
-    this.epoch = 0;        // bumped by cancel(): shards of a cancelled solve are not rerun
   }
 
   get size() {
@@ -42,7 +41,10 @@ export class ShardPool {
     while (this.helpers.length < this.count) {
       const w = this.spawn();
       if (this.input) w.input = this.input;
-      this.helpers.push({ w, gen: -1, loaded: null, options: null, context: null, chain: Promise.resolve() });
+      const h = { w, index: this.helpers.length, gen: -1, loaded: null, options: null, link: null, running: 0, chain: Promise.resolve() };
+      w.onRestart = () => this.rejoin(h);
+      w.onBusy = (running) => { this.stats.running += running - h.running; h.running = running; };
+      this.helpers.push(h);
     }
   }
 
@@ -55,95 +57,81 @@ export class ShardPool {
     }
   }
 
-  /// A split solve of `input` with `options` begins: the helpers build its problem at once.
-  begin(input, options) {
+  /// A split solve of `input` with `options` on `owner` begins: the helpers build its problem
+  /// at once. Returns the problem's key and the ports of helpers not yet joined to `owner`'s
+  /// worker, for the solve's message.
+  begin(owner, input, options) {
+    this.owner = owner;
     this.input = input;
-    // The fits of an earlier solve are not this one's: it sends its own.
-    this.context = null;
     this.start();
     const { candidates, warm, ...rest } = options ?? {};
-    this.options = JSON.stringify(rest);
+    this.key = JSON.stringify(rest);
+    this.base = { jobs: this.stats.jobs, retries: this.stats.retries, here: this.stats.here };
+    const ports = [];
     for (const h of this.helpers) {
       h.w.input = input;
+      if (h.link?.owner !== owner.worker || h.link?.gen !== h.w.generation) ports.push(this.join(h));
       this.enqueue(h, () => this.prime(h)).catch(() => {});
     }
+    return { key: this.key, ports };
   }
 
-  /// Runs `f` after everything sent to helper `h` before (its messages stay in order even when
-  /// a respawn makes it reload first); a failure does not stop the chain.
+  /// A new channel between helper `h` and the owner's worker: the helper's end posted to it,
+  /// the owner's end returned ({index, port}).
+  join(h) {
+    const c = new MessageChannel();
+    h.w.worker.postMessage({ type: 'shard-port', port: c.port2 }, [c.port2]);
+    h.link = { owner: this.owner.worker, gen: h.w.generation };
+    return { index: h.index, port: c.port1 };
+  }
+
+  /// Helper `h` was respawned: it loads the input and builds the problem again, and the owner
+  /// gets its new port (and takes back the chunks its predecessor held).
+  rejoin(h) {
+    h.options = null;
+    this.stats.running -= h.running;
+    h.running = 0;
+    if (!this.owner) return;
+    const p = this.join(h);
+    this.owner.worker.postMessage({ type: 'shard-ports', ports: [p] }, [p.port]);
+    this.enqueue(h, () => this.prime(h)).catch(() => {});
+  }
+
+  /// Runs `f` after everything sent to helper `h` before; a failure does not stop the chain.
   enqueue(h, f) {
     const p = h.chain.then(f);
     h.chain = p.catch(() => {});
     return p;
   }
 
-  /// Sends helper `h` what it lacks for the current solve: the input, the problem, the fits
-  /// (a respawned helper, or one that loaded another input since, holds neither of the last two).
+  /// Sends helper `h` what it lacks for the current solve: the input and the problem.
   async prime(h) {
     const w = h.w;
     await w.ensureLoaded();
-    if (h.gen !== w.generation || h.loaded !== w.loaded) Object.assign(h, { gen: w.generation, loaded: w.loaded, options: null, context: null });
-    if (this.options && h.options !== this.options) {
-      await w.afterLoad({ type: 'shard-problem', options: JSON.parse(this.options) });
-      h.options = this.options;
-    }
-    const c = this.context;
-    if (c && h.context !== c.id) {
-      await w.afterLoad({ type: 'shard-context', context: { id: c.id, bytes: c.bytes, shares: c.shares } });
-      h.context = c.id;
+    if (h.loaded !== w.loaded || h.gen !== w.generation) Object.assign(h, { loaded: w.loaded, gen: w.generation, options: null });
+    if (this.key && h.options !== this.key) {
+      const key = this.key;
+      await w.afterLoad({ type: 'shard-problem', options: JSON.parse(key), key });
+      h.options = key;
     }
   }
 
-  /// A request of the solving worker `owner` (a SolverWorker) during its solve.
-  handle(owner, m) {
-    if (m.type === 'shard-context') {
-      this.context = m.context;
-      for (const h of this.helpers) this.enqueue(h, () => this.prime(h)).catch(() => {});
-      return;
-    }
-    // 'shard-jobs': shard i to helper i (mod size); the answer goes to the instance that asked.
-    const asker = owner.worker;
-    const answer = (msg, transfer = []) => { if (owner.worker === asker) asker.postMessage({ type: 'shard-results', token: m.token, ...msg }, transfer); };
-    Promise.all(m.jobs.map((job, i) => this.run(this.helpers[i % this.size], job)))
-      .then((results) => answer({ results }, results.map((r) => r.buffer)))
-      .catch((e) => answer({ error: e?.message ?? String(e) }));
+  /// The owner's counts for its current solve.
+  noteStats(m) {
+    this.stats.jobs = this.base.jobs + m.sent;
+    this.stats.retries = this.base.retries + m.reclaimed;
+    this.stats.here = this.base.here + (m.here ?? 0);
   }
 
-  /// One shard on helper `h` (its bytes are copied, kept for a rerun): resolves to the result's
-  /// bytes. A helper that dies while on it is respawned (SolverWorker does) and runs it again.
-  async run(h, job, tries = 0) {
-    this.stats.jobs++;
-    const gen = h.w.generation;
-    const epoch = this.epoch;
-    try {
-      return await this.enqueue(h, async () => {
-        await this.prime(h);
-        this.stats.running++;
-        try {
-          return (await h.w.request({ type: 'shard-run', job })).result;
-        } finally {
-          this.stats.running--;
-        }
-      });
-    } catch (e) {
-      const lost = /^no-context/.test(e?.message ?? '');
-      if (lost) h.context = null;
-      if ((lost || h.w.generation !== gen) && tries < RETRIES && epoch === this.epoch) {
-        this.stats.retries++;
-        return this.run(h, job, tries + 1);
-      }
-      throw e;
-    }
+  /// The owner was restarted (a cancel or a crash): the helpers are joined to its new worker
+  /// at once, so that they drop the cancelled solve's chunks they still hold.
+  ownerRestarted(owner) {
+    this.owner = owner;
+    const ports = this.helpers.map((h) => this.join(h));
+    if (ports.length) owner.worker.postMessage({ type: 'shard-ports', ports }, ports.map((p) => p.port));
   }
 
-  /// The solve was cancelled: helpers still on its shards are stopped (and respawned).
-  cancel(reason) {
-    this.epoch++;
-    for (const h of this.helpers) if (h.w.busy) h.w.restart(reason);
-    this.context = null;
-  }
-
-  /// Stops helper `i` as a crash would (a test of the respawn): its shard runs again.
+  /// Stops helper `i` as a crash would (a test of the respawn): the owner runs its chunks.
   kill(i) {
     this.helpers[i % this.size]?.w.restart(new Error('the solver worker was stopped'));
   }

@@ -6,12 +6,15 @@
 // take-over: evaluation only) | {id, type: 'show-paneling', paneling, options} (a stored
 // paneling evaluated at options' thresholds, no solver) | {id, type: 'frontier-check', text,
 // options} | {id, type: 'debug-panic', kind: 'panic' | 'abort'}. A 'solve' with `helpers` > 0
-// is split over that many other workers (src/web/shards.rs): while it runs, this worker posts
-// {id, type: 'shard-context', context: {id, bytes, shares}} and {id, type: 'shard-jobs', token,
-// jobs: [bytes]}, and the page answers the latter with {type: 'shard-results', token, results:
-// [bytes]} or {type: 'shard-results', token, error}. A helper gets {id, type: 'shard-problem',
-// options} | {id, type: 'shard-context', context} (both answered {id, type: 'ok'}) | {id, type:
-// 'shard-run', job: bytes} (answered {id, type: 'shard-done', result: bytes}).
+// is split over that many other workers (src/web/schedule.rs), each reached through a
+// MessagePort the page hands over beforehand and whenever a helper is respawned:
+// {type: 'shard-ports', ports: [{index, port}]}. On a port the solving worker posts {type:
+// 'context', id, bytes, shares} (the solve's fits), {type: 'job', token, chunk, key, bytes} and
+// {type: 'revoke', token, chunk} (skip it, it runs elsewhere); the helper answers {token, chunk,
+// type: 'started' | 'done' (with bytes) | 'declined' (with why)}. A helper gets its port as
+// {type: 'shard-port', port} and {id, type: 'shard-problem', options, key} from the page
+// (answered {id, type: 'ok'}), and tells the page {type: 'shard-busy', running} around each
+// chunk; the solving worker posts {id, type: 'shard-stats', sent, reclaimed, here} after each job.
 // Cancel is the page terminating this worker.
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
@@ -45,30 +48,102 @@ function buffers(geometry) {
   return list;
 }
 
-/// The split solve's requests to the page that wait for an answer, by token.
-const waiting = new Map();
-let nextToken = 1;
+// ---------------------------------------------------------------- the solving worker's side
 
-/// The `dispatch(kind, payload)` a split solve calls (see run_solve): "context" posts the fits
-/// ahead; "jobs" posts the shards and returns a promise of their results.
-function dispatcher(id) {
-  return (kind, payload) => {
-    if (kind === 'context') {
-      self.postMessage({ id, type: 'shard-context', context: payload }, [payload.bytes.buffer]);
-      return undefined;
-    }
-    const token = nextToken++;
-    const jobs = [...payload];
-    self.postMessage({ id, type: 'shard-jobs', token, jobs }, jobs.map((b) => b.buffer));
-    return new Promise((resolve, reject) => waiting.set(token, { resolve, reject }));
+/// Helper i's port and its number (counting every port adopted), and what arrived on the
+/// ports since the solve last looked.
+const ports = [];
+let portGen = 0;
+let arrivals = [];
+let wake = null;
+let nextToken = 1;
+/// One turn of the event loop (a message to itself: timers are clamped when nested).
+const tick = new MessageChannel();
+const ticks = [];
+tick.port1.onmessage = () => ticks.shift()?.();
+const turn = () => new Promise((resolve) => { ticks.push(resolve); tick.port2.postMessage(0); });
+
+function adoptPorts(list) {
+  for (const { index, port } of list) {
+    ports[index]?.port.close();
+    const gen = ++portGen;
+    ports[index] = { port, gen };
+    port.onmessage = (e) => { arrivals.push({ helper: index, ...e.data }); wake?.(); };
+    arrivals.push({ helper: index, type: 'port', gen });
+  }
+  wake?.();
+}
+
+/// The `dispatch` a split solve schedules its chunks with (src/web/schedule.rs).
+function dispatcher(helpers, post) {
+  return {
+    helpers: () => helpers,
+    token: () => nextToken++,
+    send: (i, msg) => {
+      const p = ports[i];
+      if (!p) return -1;
+      p.port.postMessage(msg, msg.bytes ? [msg.bytes.buffer] : []);
+      return p.gen;
+    },
+    take: () => { const a = arrivals; arrivals = []; return a; },
+    next: () => (arrivals.length ? Promise.resolve() : new Promise((resolve) => { wake = () => { wake = null; resolve(); }; })),
+    pause: turn,
+    stats: (sent, reclaimed, here) => post({ type: 'shard-stats', sent, reclaimed, here }),
   };
 }
 
 async function solve(m, post) {
   const progress = (stage, fraction) => post({ type: 'progress', stage, fraction });
   const task = session.solve_task(JSON.stringify(m.options ?? {}));
-  const done = await run_solve(task, progress, dispatcher(m.id), m.helpers ?? 0);
+  const done = await run_solve(task, progress, dispatcher(m.helpers ?? 0, post), m.key ?? '');
   return session.finish_solve(done);
+}
+
+// ---------------------------------------------------------------- a helper's side
+
+/// The port to the solving worker this helper serves, the key of the problem it holds, and
+/// the chunks it was told to skip.
+let helperPort = null;
+let problemKey = null;
+const revoked = new Set();
+
+function adoptHelperPort(port) {
+  helperPort?.close();
+  helperPort = port;
+  revoked.clear();
+  port.onmessage = (e) => {
+    const m = e.data;
+    if (m.type === 'revoke') { revoked.add(`${m.token}:${m.chunk}`); return; }
+    queue = queue.then(() => onPort(port, m)).catch((err) => crashed(err, undefined));
+  };
+}
+
+async function onPort(port, m) {
+  await ready;
+  session ??= new Session();
+  // A chunk of a solving worker this helper no longer serves.
+  if (port !== helperPort) return;
+  if (m.type === 'context') {
+    try { session.shard_context(new Uint8Array(m.bytes), new Float64Array(m.shares ?? [])); } catch (e) { console.warn('a solver helper could not take the fits:', e?.message ?? e); }
+    return;
+  }
+  if (m.type !== 'job') return;
+  // A turn of the event loop first: a revoke posted since comes in.
+  await turn();
+  if (revoked.delete(`${m.token}:${m.chunk}`) || port !== helperPort) return;
+  const reply = (msg, transfer = []) => port.postMessage({ token: m.token, chunk: m.chunk, ...msg }, transfer);
+  if (m.key !== problemKey) { reply({ type: 'declined', why: 'not-ready: this helper holds another problem' }); return; }
+  reply({ type: 'started' });
+  self.postMessage({ type: 'shard-busy', running: 1 });
+  try {
+    const bytes = session.shard_run(new Uint8Array(m.bytes));
+    reply({ type: 'done', bytes }, [bytes.buffer]);
+  } catch (e) {
+    reply({ type: 'declined', why: String(e?.message ?? e) });
+    if (e instanceof WebAssembly.RuntimeError) throw e;
+  } finally {
+    self.postMessage({ type: 'shard-busy', running: 0 });
+  }
 }
 
 async function handle(m) {
@@ -86,6 +161,8 @@ async function handle(m) {
       }
       const geometry = session.input_geometry();
       post({ type: 'loaded', summary: JSON.parse(summary), geometry }, buffers(geometry));
+      // The problem, while the page starts (the first solve takes it over; its errors show there).
+      try { session.prepare(); } catch { /* shown by the solve */ }
       break;
     }
     case 'solve':
@@ -128,18 +205,11 @@ async function handle(m) {
       break;
     }
     case 'shard-problem':
+      problemKey = null;
       session.shard_problem(JSON.stringify(m.options ?? {}));
+      problemKey = m.key ?? null;
       post({ type: 'ok' });
       break;
-    case 'shard-context':
-      session.shard_context(new Uint8Array(m.context.bytes), new Float64Array(m.context.shares ?? []));
-      post({ type: 'ok' });
-      break;
-    case 'shard-run': {
-      const result = session.shard_run(new Uint8Array(m.job));
-      post({ type: 'shard-done', result }, [result.buffer]);
-      break;
-    }
     case 'debug-panic':
       if (m.kind === 'abort') session.debug_abort();
       else debug_panic();
@@ -149,30 +219,26 @@ async function handle(m) {
   }
 }
 
-// Messages are handled one after another (a split solve awaits its helpers in between), except
-// the answers to a split solve's requests.
+// Messages (the page's, and a helper's chunks) are handled one after another; a split solve
+// awaits its helpers in between. Ports and revokes are taken at once.
 let queue = Promise.resolve();
 
-self.onmessage = (e) => {
-  if (e.data?.type === 'init') { start(e.data.module); return; }
-  if (e.data?.type === 'shard-results') {
-    const w = waiting.get(e.data.token);
-    waiting.delete(e.data.token);
-    if (e.data.error) w?.reject(new Error(e.data.error));
-    else w?.resolve(e.data.results);
-    return;
-  }
-  queue = queue.then(() => handle(e.data)).catch((err) => {
-    let panic = null;
-    try { panic = last_panic(); } catch { /* the instance may be gone */ }
-    // A trap without a panic (abort, out of memory, stack overflow) is a crash too: the
-    // instance may hold a Rust object mid-borrow and half-updated state.
-    const trap = err instanceof WebAssembly.RuntimeError;
-    const message = panic ? `the solver crashed: ${panic}`
-      : trap ? `the solver crashed (${err.message}; out of memory?)` : String(err?.message ?? err);
-    self.postMessage({ id: e.data.id, type: 'error', message, panic: !!panic || trap });
-  });
-};
+/// A failed message: its error to the page (a trap or panic: this instance is unusable).
+function crashed(err, id) {
+  let panic = null;
+  try { panic = last_panic(); } catch { /* the instance may be gone */ }
+  // A trap without a panic (abort, out of memory, stack overflow) is a crash too: the
+  // instance may hold a Rust object mid-borrow and half-updated state.
+  const trap = err instanceof WebAssembly.RuntimeError;
+  const message = panic ? `the solver crashed: ${panic}`
+    : trap ? `the solver crashed (${err.message}; out of memory?)` : String(err?.message ?? err);
+  self.postMessage({ id, type: 'error', message, panic: !!panic || trap });
+}
 
-ready.then(() => self.postMessage({ type: 'ready' }),
-  (err) => self.postMessage({ type: 'error', message: `cannot start the solver: ${err?.message ?? err}`, panic: true }));
+self.onmessage = (e) => {
+  const t = e.data?.type;
+  if (t === 'init') { start(e.data.module); return; }
+  if (t === 'shard-ports') { adoptPorts(e.data.ports); return; }
+  if (t === 'shard-port') { adoptHelperPort(e.data.port); return; }
+  queue = queue.then(() => handle(e.data)).catch((err) => crashed(err, e.data.id));
+};

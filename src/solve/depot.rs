@@ -4,7 +4,7 @@
 //! so an exact single-mold surface gets its one mold), then the final paneling.
 
 use crate::io::error::Error;
-use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, signature_distance, Fit, MoldType, Motion, Samples, Shape};
+use crate::molds::{refit_shared, refit_shared_fine, register, signature_and_frame, Fit, MoldType, Motion, Samples, Shape};
 use crate::problem::Problem;
 use crate::solution::{Mold, Panel, Paneling};
 
@@ -193,53 +193,15 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
     let kept_covers: Vec<Vec<Vec<Cover>>> = kept.iter().map(|k| covers.by_ref().take(k.len()).collect()).collect();
     // A segment whose own fit is acceptable but that no kept candidate covers (it was merged
     // into a neighbour in signature space that does not fit it) gets its own, in segment
-    // order, where the own fits taken before did not cover it. Registered in rounds (map
-    // stages): each type's next still uncovered segments, as long as their signatures lie
-    // farther apart than the registration radius (a candidate covers only segments within it,
-    // so none of a round covers another and each is taken as in the sequential order), at most
-    // `ROUND_PER_WORKER × mapper.width()` of them.
-    let radius = settings.pair_radius * delta;
-    let apart = |ti: usize, a: usize, b: usize| signature_distance(&prep.fits[a].sigs[ti], &prep.fits[b].sigs[ti]) > radius * (1.0 + 1e-6);
-    let mut covered: Vec<Vec<bool>> = (0..nt).map(|ti| {
+    // order, where the own fits taken before did not cover it (see `fallbacks`).
+    let covered: Vec<Vec<bool>> = (0..nt).map(|ti| {
         let mut c = vec![false; prep.fits.len()];
         for (f, _, b) in kept_covers[ti].iter().flatten() {
             c[*f] |= *b <= 1.0;
         }
         c
     }).collect();
-    let own_fit = |ti: usize, f: usize| prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
-    let mut next = vec![0usize; nt];
-    let mut own: Vec<Vec<Candidate>> = vec![Vec::new(); nt];
-    loop {
-        let mut round: Vec<(usize, usize)> = Vec::new();
-        for ti in (0..nt).filter(|&ti| curved(ti)) {
-            let first = round.len();
-            while next[ti] < prep.fits.len() && round.len() - first < ROUND_PER_WORKER * mapper.width() {
-                let f = next[ti];
-                if !covered[ti][f] && prep.fits[f].bad[ti] <= 1.0 {
-                    if !round[first..].iter().all(|&(_, g)| apart(ti, f, g)) {
-                        break;
-                    }
-                    round.push((ti, f));
-                }
-                next[ti] += 1;
-            }
-        }
-        if round.is_empty() {
-            break;
-        }
-        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: anchor(ti, f) }).collect();
-        let Done::Coverage(round_covers) = mapper.map(problem, Some(prep), job(items), progress, (0.65, 0.7)).await? else { unreachable!("a coverage job returns coverages") };
-        for ((ti, f), covers) in round.into_iter().zip(round_covers) {
-            debug_assert!(!covered[ti][f], "a round's segments do not cover each other");
-            for (g, _, b) in &covers {
-                covered[ti][*g] |= *b <= 1.0;
-            }
-            if covers.iter().any(|(_, _, b)| *b <= 1.0) {
-                own[ti].push(Candidate { shape: own_fit(ti, f).shape.clone(), type_index: ti, sig: prep.fits[f].sigs[ti], covers });
-            }
-        }
-    }
+    let mut own = super::fallbacks::register(problem, prep, covered, &curved, trial_ok, settings, progress, mapper).await?;
     let mut cands: Vec<Candidate> = Vec::new();
     for (ti, (kept, kept_covers)) in kept.into_iter().zip(kept_covers).enumerate() {
         if !curved(ti) {
@@ -269,9 +231,6 @@ fn cover(problem: &Problem, prep: &Prepared, cands: &[Candidate]) -> Assignment 
     let fallback = vec![custom; problem.layout.faces.len()];
     discrete::solve(&Instance { mold_cost: &mold_cost, panel_cost: &panel_cost, covers: &covers, fallback: &fallback })
 }
-
-/// Own-fit fallbacks registered per type and round, per item run at once (see `candidates`).
-const ROUND_PER_WORKER: usize = 8;
 
 /// Refits each open non-plane mold over its panels; the refitted shape becomes a new candidate
 /// (registered to its neighbourhood). Returns the new candidates with all their registrations

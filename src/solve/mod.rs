@@ -7,6 +7,7 @@ pub mod candidates;
 pub mod continuous;
 pub mod depot;
 pub mod discrete;
+pub mod fallbacks;
 pub mod frontier;
 pub mod prepared;
 pub mod stages;

@@ -23,6 +23,8 @@ pub mod frontier;
 #[cfg(not(feature = "viewer"))]
 pub mod geometry;
 #[cfg(not(feature = "viewer"))]
+mod schedule;
+#[cfg(not(feature = "viewer"))]
 pub mod shards;
 #[cfg(not(feature = "viewer"))]
 pub mod worker;

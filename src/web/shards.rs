@@ -1,35 +1,28 @@
 //! One solve over the page's workers. The solving worker runs the pipeline as a future
-//! ([`run_solve`]) whose map stages go through [`WebMapper`]: a stage's items are cut into
-//! interleaved shards ([`Job::shard`]); shard 0 runs here while the others go, through the page
-//! (`www/shards.js`), to its helper workers, and the solve awaits their results and merges them
-//! in item order. Static hosts cannot send the headers that shared memory needs, so this is
-//! message passing: the jobs, the fits they are judged with ([`Context`]) and the results are
-//! postcard bytes. A helper holds the same project and builds the same problem from the same
-//! options ([`Session::shard_problem`]), keeps the fits of the solve and the prepared fits it
+//! ([`run_solve`]) whose map stages go through the page's mapper (`schedule`): a stage's
+//! items are cut into chunks that this worker and its helpers take as they come free, each
+//! helper reached through a `MessagePort` of its own, and merged back in item order. Static
+//! hosts cannot send the headers that shared memory needs, so this is message passing: the
+//! jobs, the fits they are judged with ([`Context`]) and the results are postcard bytes. A
+//! helper holds the same project and builds the same problem from the same options
+//! ([`Session::shard_problem`]), keeps the fits of the solve and the prepared fits it
 //! assembles from them ([`Session::shard_context`]), and runs jobs ([`Session::shard_run`]).
 //! Every result is a pure function of the problem, the fits and the items, so the report is
 //! bit-identical to a one-worker solve and to the native CLI.
 
-use std::cell::Cell;
 use std::collections::BTreeMap;
 
-use js_sys::{Array, Function, Object, Promise, Reflect, Uint8Array};
+use js_sys::{Function, Object, Uint8Array};
 use wasm_bindgen::prelude::*;
-use wasm_bindgen_futures::JsFuture;
 
+use super::schedule::WebMapper;
 use super::worker::{apply, err, problem_for, reply, JsProgress, Session, SolveOptions};
 use crate::clock::Stopwatch;
-use crate::io::error::Error;
 use crate::io::project::Project;
 use crate::problem::Problem;
-use crate::solve::candidates::SegmentFits;
 use crate::solve::prepared::Prepared;
-use crate::solve::stages::{Context, Done, Job, MapFuture, Mapper, Shard};
-use crate::solve::{self as api, Progress, Solution, Warm};
-
-/// Jobs with fewer items than this per worker run here alone: sending them costs more than
-/// they take.
-const MIN_ITEMS_PER_WORKER: usize = 4;
+use crate::solve::stages::{Context, Shard};
+use crate::solve::{self as api, Solution, Warm};
 
 /// The helper side's state: the fits of the solve it serves and the fits prepared from them.
 #[derive(Default)]
@@ -44,73 +37,6 @@ pub struct ShardState {
 
 /// Prepared fits kept per helper (a solve needs at most three shares).
 const PREPARED_MAX: usize = 4;
-
-/// The map stages of a solve in the page: shards to `helpers` other workers through `dispatch`.
-struct WebMapper<'a> {
-    dispatch: &'a Function,
-    helpers: usize,
-    /// The id of the fits last sent ahead ([`Mapper::context`]).
-    context: Cell<u64>,
-}
-
-impl WebMapper<'_> {
-    fn call(&self, kind: &str, payload: &JsValue) -> Result<JsValue, Error> {
-        self.dispatch.call2(&JsValue::NULL, &JsValue::from_str(kind), payload).map_err(|e| Error::Usage(format!("cannot reach the page's solver workers: {}", js_message(&e))))
-    }
-}
-
-fn js_message(e: &JsValue) -> String {
-    e.dyn_ref::<js_sys::Error>().map(|e| String::from(e.message())).or_else(|| e.as_string()).unwrap_or_else(|| format!("{e:?}"))
-}
-
-impl Mapper for WebMapper<'_> {
-    fn width(&self) -> usize {
-        self.helpers + 1
-    }
-
-    fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
-        Box::pin(async move {
-            let n = (self.helpers + 1).min(job.len() / MIN_ITEMS_PER_WORKER).max(1);
-            if n == 1 {
-                return job.run_chunked(problem, prep, progress, span);
-            }
-            let context = if job.share().is_some() { self.context.get() } else { 0 };
-            let shards = Array::new();
-            for k in 1..n {
-                shards.push(&Uint8Array::from(&Shard { context, job: job.shard(k, n) }.encode()[..]));
-            }
-            // The helpers start on their shards while this worker runs shard 0.
-            let pending: Promise = self.call("jobs", &shards)?.dyn_into().map_err(|_| Error::Usage("the page's dispatch did not return a promise".into()))?;
-            let own = job.shard(0, n).run_chunked(problem, prep, progress, span)?;
-            let results = JsFuture::from(pending).await.map_err(|e| Error::Usage(format!("the {} stage failed in a solver worker: {}", job.stage(), js_message(&e))))?;
-            let results: Array = results.dyn_into().map_err(|_| Error::Usage("the page's workers returned no list of results".into()))?;
-            let mut parts = vec![own];
-            for r in results.iter() {
-                let bytes: Uint8Array = r.dyn_into().map_err(|_| Error::Usage("a solver worker returned no bytes".into()))?;
-                parts.push(Done::decode(&bytes.to_vec())?);
-            }
-            if parts.len() != n {
-                return Err(Error::Usage(format!("the page's workers returned {} of {} shards", parts.len() - 1, n - 1)));
-            }
-            Done::interleave(&job, parts)
-        })
-    }
-
-    fn context(&self, problem: &Problem, fits: &[SegmentFits], shares: &[f64]) {
-        if self.helpers == 0 {
-            return;
-        }
-        let types = crate::solve::depot::enabled_types(problem);
-        let (bytes, id) = Context::encode(&types, fits);
-        self.context.set(id);
-        let o = Object::new();
-        Reflect::set(&o, &"id".into(), &JsValue::from_str(&format!("{id:016x}"))).ok();
-        Reflect::set(&o, &"bytes".into(), &Uint8Array::from(&bytes[..])).ok();
-        Reflect::set(&o, &"shares".into(), &shares.iter().map(|s| JsValue::from_f64(*s)).collect::<Array>()).ok();
-        // A failure here shows when the jobs that need the fits are sent.
-        let _ = self.call("context", &o);
-    }
-}
 
 /// A solve taken out of its [`Session`] for [`run_solve`] (which owns it while the solve
 /// awaits its helpers) and given back by [`Session::finish_solve`].
@@ -246,15 +172,14 @@ impl Session {
 }
 
 /// Runs a solve taken out with [`Session::solve_task`]: `progress(stage, fraction)` as for a
-/// solve; `dispatch(kind, payload)` reaches the page's helpers — `"jobs"` with a list of
-/// shards (bytes), returning a promise of their results in the same order, `"context"` with
-/// `{id, bytes, shares}`, the fits the following jobs need. `helpers`: how many workers help
-/// (0: the whole solve here). Resolves to the solved task.
+/// solve; `dispatch` reaches the helpers (see [`super::schedule`]; no helpers: the whole solve
+/// here); `key` names the problem the helpers were asked to build for it
+/// ([`Session::shard_problem`]). Resolves to the solved task.
 #[wasm_bindgen]
-pub async fn run_solve(mut task: SolveTask, progress: Function, dispatch: Function, helpers: usize) -> Result<SolveTask, JsError> {
+pub async fn run_solve(mut task: SolveTask, progress: Function, dispatch: Object, key: String) -> Result<SolveTask, JsError> {
     let clock = Stopwatch::start();
     let opts = api::Options::from_project(&task.project).map_err(err)?;
-    let mapper = WebMapper { dispatch: &dispatch, helpers, context: Cell::new(0) };
+    let mapper = WebMapper::new(dispatch, key).map_err(err)?;
     let mut pr = JsProgress { f: &progress, last: (String::new(), -1.0) };
     let problem = &task.cache.as_ref().ok_or_else(|| err("run_solve: the task has no problem"))?.1;
     let seconds = BTreeMap::from([("load".to_string(), task.load_s)]);

@@ -234,6 +234,15 @@ impl Session {
         std::process::abort();
     }
 
+    /// Builds the problem of the input as loaded, ahead of its first solve: the worker does it
+    /// while the page is still starting, and a solve (or a helper's `shard_problem`) whose
+    /// options leave the input as it is takes it over. An input the problem cannot be built
+    /// from says so at its solve.
+    pub fn prepare(&mut self) -> Result<(), JsError> {
+        let p = self.project.clone().ok_or_else(|| err("nothing loaded: load an example or files first"))?;
+        problem_for(&mut self.problem, &p).map(|_| ())
+    }
+
     /// The loaded surface alone (shown before the first solve): `{centre, radius,
     /// surfacePositions, surfaceNormals, surfaceIndices}`.
     pub fn input_geometry(&self) -> Result<Object, JsError> {

@@ -40,6 +40,9 @@ export function serve(prefix = '/app/', { root = DIST, hook = null } = {}) {
 const BASE_ARGS = ['--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'];
 const WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader'];
 
+// More flags for experiments, e.g. PANELING_CHROMIUM_ARGS='--js-flags=--no-liftoff'.
+const EXTRA_ARGS = (process.env.PANELING_CHROMIUM_ARGS ?? '').split(' ').filter(Boolean);
+
 /// Chromium with the SwiftShader WebGPU flags, for both backends: 'webgl2' pages are opened with
 /// ?backend=webgl2. (The flags also give the compositor a GPU; without them every WebGL frame is
 /// read back synchronously on the main thread, 100-200 ms per frame here.) `plain: true`
@@ -47,7 +50,7 @@ const WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--us
 export function launch(backend, { plain = false } = {}) {
   return chromium.launch({
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-    args: plain ? BASE_ARGS : [...BASE_ARGS, ...WEBGPU_ARGS],
+    args: [...(plain ? BASE_ARGS : [...BASE_ARGS, ...WEBGPU_ARGS]), ...EXTRA_ARGS],
   });
 }
 

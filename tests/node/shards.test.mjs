@@ -1,8 +1,8 @@
 // One solve split over workers gives the report of a one-worker solve and of the native CLI
 // with 1 and 2 threads. The worker build from dist/ is loaded in Node; a solving Session and
-// 1 or 3 helper Sessions stand in for the page's workers (www/shards.js does in the page what
-// `dispatch` does here: the helpers get the solve's options, the fits ahead of the jobs that need
-// them, and each shard, and their results go back in order). Reports are compared as JSON
+// 1 or 3 helper Sessions stand in for the page's workers (in the page, www/worker.js and its
+// ports do what `dispatch` does here: the helpers get the solve's options, the fits ahead of the
+// jobs that need them, and their chunks, and their results come back a while later). Reports are compared as JSON
 // with `seconds` left out, bit for bit. Needs `npm run build` (dist/) and cargo.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -18,26 +18,45 @@ const native = (...args) => env.native(...args);
 const canonical = (report) => JSON.stringify(report, (k, v) => (k === 'seconds' ? undefined : v));
 
 /// `workers` Sessions with `load(session)` applied; returns {solve(options) → report, stats}.
+/// The helpers answer the solving Session's messages a turn of the event loop later each, as
+/// the page's ports do (src/web/schedule.rs: 'context', 'job', 'revoke' → 'started', 'done').
 function pool(workers, load) {
   const [main, ...helpers] = Array.from({ length: workers }, () => { const s = new env.wasm.Session(); load(s); return s; });
-  const stats = { jobs: 0, shards: 0, contexts: 0 };
-  const dispatch = (kind, payload) => {
-    if (kind === 'context') {
-      stats.contexts++;
-      for (const h of helpers) h.shard_context(new Uint8Array(payload.bytes), new Float64Array(payload.shares));
-      return undefined;
-    }
-    stats.jobs++;
-    stats.shards += payload.length;
-    // Answered later, as the page's messages are.
-    return new Promise((resolve) => setImmediate(() => resolve([...payload].map((b, i) => helpers[i % helpers.length].shard_run(b)))));
+  const stats = { jobs: 0, contexts: 0, revoked: 0 };
+  let arrivals = [];
+  let wake = null;
+  let token = 1;
+  const arrive = (a) => { arrivals.push(a); wake?.(); };
+  const queues = helpers.map(() => ({ chain: Promise.resolve(), revoked: new Set() }));
+  const tick = () => new Promise((r) => setImmediate(r));
+  const dispatch = {
+    helpers: () => helpers.length,
+    token: () => token++,
+    send(i, m) {
+      const q = queues[i];
+      if (m.type === 'revoke') { q.revoked.add(`${m.token}:${m.chunk}`); stats.revoked++; return 1; }
+      if (m.type === 'context') stats.contexts++;
+      else stats.jobs++;
+      q.chain = q.chain.then(tick).then(() => {
+        if (m.type === 'context') { helpers[i].shard_context(new Uint8Array(m.bytes), new Float64Array(m.shares)); return; }
+        if (q.revoked.delete(`${m.token}:${m.chunk}`)) return;
+        arrive({ helper: i, type: 'started', token: m.token, chunk: m.chunk });
+        arrive({ helper: i, type: 'done', token: m.token, chunk: m.chunk, bytes: helpers[i].shard_run(new Uint8Array(m.bytes)) });
+      });
+      return 1;
+    },
+    take: () => { const a = arrivals; arrivals = []; return a; },
+    next: () => (arrivals.length ? Promise.resolve() : new Promise((r) => { wake = () => { wake = null; r(); }; })),
+    pause: tick,
+    stats: () => {},
   };
   return {
     stats,
     async solve(options = {}) {
       for (const h of helpers) h.shard_problem(JSON.stringify(options));
       const task = main.solve_task(JSON.stringify(options));
-      const done = await env.wasm.run_solve(task, () => {}, dispatch, helpers.length);
+      const done = await env.wasm.run_solve(task, () => {}, dispatch, 'key');
+      await Promise.all(queues.map((q) => q.chain));
       return JSON.parse(new TextDecoder().decode(main.finish_solve(done).report));
     },
     free() { for (const s of [main, ...helpers]) s.free(); },
@@ -68,8 +87,7 @@ test('a small patch: 1, 2 and 4 workers and the CLI with 1 and 2 threads give on
   for (const workers of [1, 2, 4]) {
     const { reports, stats } = await solveOn(workers, load, [{ seed: 7 }]);
     assert.equal(reports[0], nat[0], `${workers} worker(s) against the CLI`);
-    // 24 segments: the fits are split; stages of a few items stay on the solving worker.
-    if (workers > 1) assert.ok(stats.jobs >= 1 && stats.shards >= workers - 1, `the solve was split (${JSON.stringify(stats)})`);
+    if (workers > 1) assert.ok(stats.jobs >= workers - 1, `the solve was split (${JSON.stringify(stats)})`);
   }
 });
 
@@ -88,6 +106,6 @@ test('facade, cold and warm (kink 1° → 1.5°): 1, 2 and 4 workers and the CLI
     const { reports, stats } = await solveOn(workers, load, runs);
     assert.equal(reports[0], nat[0], `${workers} workers, cold, against the CLI`);
     assert.equal(reports[1], one.reports[1], `${workers} workers, warm re-solve, against one worker`);
-    assert.ok(stats.contexts >= 2 && stats.shards >= 3 * (workers - 1), `fits, coverage and refits went to the helpers (${JSON.stringify(stats)})`);
+    assert.ok(stats.contexts >= 2 && stats.jobs >= 3 * (workers - 1), `fits, coverage and refits went to the helpers (${JSON.stringify(stats)})`);
   }
 });
