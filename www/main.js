@@ -517,7 +517,7 @@ window.paneling = {
     workers: 1 + (app.worker?.shards?.size ?? 0), shards: { ...(app.worker?.shards?.stats ?? { jobs: 0, retries: 0 }) } }),
   // kind 'panic' (a Rust panic) or 'abort' (a trap without a panic, as out of memory gives).
   _debugPanic: (kind = 'panic') => app.worker.request({ type: 'debug-panic', kind }).catch((e) => { throw fail(e); }),
-  // Stops helper worker i as a crash would: its shard of the running solve runs again.
+  // Stops helper worker i as a crash would: the solving worker takes back the chunks it held.
   _killHelper: (i = 0) => app.worker.shards?.kill(i),
   _types: TYPE_ORDER,
 };
