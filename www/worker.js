@@ -242,3 +242,6 @@ self.onmessage = (e) => {
   if (t === 'shard-port') { adoptHelperPort(e.data.port); return; }
   queue = queue.then(() => handle(e.data)).catch((err) => crashed(err, e.data.id));
 };
+
+ready.then(() => self.postMessage({ type: 'ready' }),
+  (err) => self.postMessage({ type: 'error', message: `cannot start the solver: ${err?.message ?? err}`, panic: true }));
