@@ -182,12 +182,10 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
     let nt = prep.types.len();
     let curved = |ti: usize| prep.types[ti] != MoldType::Plane;
     let trial_ok = if settings.strict_trials { settings.share / prep.tol.share } else { 1.0 };
-    // The kept fit's panel frame in mold coordinates (see `coverage`).
-    let anchor = |ti: usize, f: usize| Some(prep.fits[f].frames[ti]?.moved(&prep.fits[f].fits[ti].as_ref()?.motion.inverse()));
     let job = |items: Vec<CoverItem>| Job::Coverage { share: prep.tol.share, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs, trial_ok, items };
     // The kept candidates of every curved type, registered in one map stage.
     let kept: Vec<Vec<(usize, Shape, [f64; 6])>> = (0..nt).map(|ti| if curved(ti) { dedup_candidates(&prep.fits, ti, settings.merge_radius * delta) } else { Vec::new() }).collect();
-    let items = kept.iter().enumerate().flat_map(|(ti, k)| k.iter().map(move |(f, shape, sig)| CoverItem { type_index: ti, shape: shape.clone(), sig: *sig, anchor: anchor(ti, *f) })).collect();
+    let items = kept.iter().enumerate().flat_map(|(ti, k)| k.iter().map(move |(f, shape, sig)| CoverItem { type_index: ti, shape: shape.clone(), sig: *sig, anchor: prep.anchor(ti, *f) })).collect();
     let Done::Coverage(covers) = mapper.map(problem, Some(prep), job(items), progress, (0.4, 0.65)).await? else { unreachable!("a coverage job returns coverages") };
     let mut covers = covers.into_iter();
     let kept_covers: Vec<Vec<Vec<Cover>>> = kept.iter().map(|k| covers.by_ref().take(k.len()).collect()).collect();
@@ -201,7 +199,7 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
         }
         c
     }).collect();
-    let mut own = super::fallbacks::register(problem, prep, covered, &curved, trial_ok, settings, progress, mapper).await?;
+    let mut own = super::fallbacks::register(problem, prep, &covered, &curved, trial_ok, settings, progress, mapper).await?;
     let mut cands: Vec<Candidate> = Vec::new();
     for (ti, (kept, kept_covers)) in kept.into_iter().zip(kept_covers).enumerate() {
         if !curved(ti) {

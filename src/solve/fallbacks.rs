@@ -35,7 +35,7 @@ const SCAN: usize = 256;
 pub async fn register(
     problem: &Problem,
     prep: &Prepared,
-    mut covered: Vec<Vec<bool>>,
+    covered: &[Vec<bool>],
     curved: &dyn Fn(usize) -> bool,
     trial_ok: f64,
     settings: &DepotSettings,
@@ -47,7 +47,6 @@ pub async fn register(
     let radius = settings.pair_radius * problem.divergence_tol();
     let apart = |ti: usize, a: usize, b: usize| signature_distance(&prep.fits[a].sigs[ti], &prep.fits[b].sigs[ti]) > radius * (1.0 + 1e-6);
     let own_fit = |ti: usize, f: usize| prep.fits[f].fits[ti].as_ref().expect("acceptable fit exists");
-    let anchor = |ti: usize, f: usize| Some(prep.fits[f].frames[ti]?.moved(&prep.fits[f].fits[ti].as_ref()?.motion.inverse()));
     let cap = ROUND_PER_WORKER * mapper.width();
     // Per type: whether each segment is settled (registered, covered, or without an acceptable
     // own fit), and the first one that is not.
@@ -80,17 +79,15 @@ pub async fn register(
         if progress.cancelled() {
             return Err(Error::Cancelled);
         }
-        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: anchor(ti, f) }).collect();
+        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: prep.anchor(ti, f) }).collect();
         let job = Job::Coverage { share: prep.tol.share, radius, max_pairs: settings.max_pairs, trial_ok, items };
         let Done::Coverage(round_covers) = mapper.map(problem, Some(prep), job, progress, (0.65, 0.7)).await? else { unreachable!("a coverage job returns coverages") };
         for ((ti, f), covers) in round.into_iter().zip(round_covers) {
-            debug_assert!(!covered[ti][f], "no segment of a round covers another of it");
+            debug_assert!(!settled[ti][f], "no segment of a round covers another of it");
             settled[ti][f] = true;
             for (g, _, b) in &covers {
-                if *b <= 1.0 {
-                    covered[ti][*g] = true;
-                    settled[ti][*g] = true;
-                }
+                // Covered: skipped, as the sequential order skips it.
+                settled[ti][*g] |= *b <= 1.0;
             }
             if covers.iter().any(|(_, _, b)| *b <= 1.0) {
                 own[ti].push((f, Candidate { shape: own_fit(ti, f).shape.clone(), type_index: ti, sig: prep.fits[f].sigs[ti], covers }));

@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use crate::geom::sampling::normal_on_side;
 use crate::io::error::Error;
-use crate::molds::{project_world, MoldType};
+use crate::molds::{project_world, LocalFrame, MoldType};
 use crate::problem::Problem;
 
 use super::accept::{build_sites, site_geometry, SegmentSites, SiteGeometry, Tolerance};
@@ -72,6 +72,13 @@ impl Prepared {
         rate_fits(problem, &mut fits, &sites, &tol);
         let index = SigIndex::build(&fits, types.len());
         Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index }
+    }
+
+    /// Segment `f`'s own fit of type `ti` as a registration anchor: its panel frame in mold
+    /// coordinates (see `candidates::coverage`), None without a fit or a frame.
+    pub fn anchor(&self, ti: usize, f: usize) -> Option<LocalFrame> {
+        let fits = &self.fits[f];
+        Some(fits.frames[ti]?.moved(&fits.fits[ti].as_ref()?.motion.inverse()))
     }
 
     /// The same fits judged with another threshold share (a relaxed discrete step), or at the

@@ -72,6 +72,16 @@ fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED)
 }
 
+/// A port message: `{type: kind, ...fields}`.
+fn message(kind: &str, fields: &[(&str, JsValue)]) -> Object {
+    let o = Object::new();
+    Reflect::set(&o, &"type".into(), &kind.into()).ok();
+    for (k, v) in fields {
+        Reflect::set(&o, &(*k).into(), v).ok();
+    }
+    o
+}
+
 impl WebMapper {
     pub(super) fn new(dispatch: Object, key: String) -> Result<WebMapper, Error> {
         let mut m = WebMapper {
@@ -108,11 +118,11 @@ impl WebMapper {
         if self.sent_context.borrow()[h].0 == *id {
             return Ok(true);
         }
-        let o = Object::new();
-        Reflect::set(&o, &"type".into(), &"context".into()).ok();
-        Reflect::set(&o, &"id".into(), &JsValue::from_str(&format!("{id:016x}"))).ok();
-        Reflect::set(&o, &"bytes".into(), &Uint8Array::from(&bytes[..])).ok();
-        Reflect::set(&o, &"shares".into(), &shares.iter().map(|s| JsValue::from_f64(*s)).collect::<Array>()).ok();
+        let o = message("context", &[
+            ("id", JsValue::from_str(&format!("{id:016x}"))),
+            ("bytes", Uint8Array::from(&bytes[..]).into()),
+            ("shares", shares.iter().map(|s| JsValue::from_f64(*s)).collect::<Array>().into()),
+        ]);
         let Some(gen) = self.send(h, &o)? else { return Ok(false) };
         self.sent_context.borrow_mut()[h] = (*id, gen);
         Ok(true)
@@ -124,12 +134,12 @@ impl WebMapper {
         if needs_fits && !self.ensure_context(h)? {
             return Ok(None);
         }
-        let o = Object::new();
-        Reflect::set(&o, &"type".into(), &"job".into()).ok();
-        Reflect::set(&o, &"token".into(), &JsValue::from(token)).ok();
-        Reflect::set(&o, &"chunk".into(), &JsValue::from(k as u32)).ok();
-        Reflect::set(&o, &"key".into(), &JsValue::from_str(&self.key)).ok();
-        Reflect::set(&o, &"bytes".into(), &Uint8Array::from(&Shard { context, job: chunk.clone() }.encode()[..])).ok();
+        let o = message("job", &[
+            ("token", token.into()),
+            ("chunk", (k as u32).into()),
+            ("key", JsValue::from_str(&self.key)),
+            ("bytes", Uint8Array::from(&Shard { context, job: chunk.clone() }.encode()[..]).into()),
+        ]);
         let gen = self.send(h, &o)?;
         if gen.is_some() {
             self.sent.set(self.sent.get() + 1);
@@ -236,11 +246,7 @@ impl WebMapper {
                 let (k, _, _) = held[h].remove(at);
                 self.reclaimed.set(self.reclaimed.get() + 1);
                 // The helper skips it (when it has not begun it by then).
-                let o = Object::new();
-                Reflect::set(&o, &"type".into(), &"revoke".into()).ok();
-                Reflect::set(&o, &"token".into(), &JsValue::from(token)).ok();
-                Reflect::set(&o, &"chunk".into(), &JsValue::from(k as u32)).ok();
-                let _ = self.send(h, &o);
+                let _ = self.send(h, &message("revoke", &[("token", token.into()), ("chunk", (k as u32).into())]));
                 Some(k)
             });
             match mine {
