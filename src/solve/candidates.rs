@@ -9,7 +9,7 @@ use crate::molds::frame::Sym;
 use crate::molds::{aligned_start, fit_local_with_stall, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
-use super::accept::{badness, badness_above, SegmentSites, Tolerance};
+use super::accept::{badness_above, SegmentSites, Tolerance};
 
 /// The local fits of one segment, one per enabled type (None where a fit failed).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -80,22 +80,6 @@ pub fn segment_fits(problem: &Problem, types: &[MoldType], f: usize) -> SegmentF
         fits.push(fit);
     }
     SegmentFits { fits, sigs, frames, bad }
-}
-
-/// Fills in the badness of every local fit.
-pub fn rate_fits(problem: &Problem, fits: &mut [SegmentFits], sites: &[SegmentSites], tol: &Tolerance) {
-    // Per segment in parallel (`par`), written back in segment order.
-    let view: &[SegmentFits] = fits;
-    let rated = crate::par::map_range(0..view.len(), |f| {
-        view[f].fits.iter().map(|x| x.as_ref().map(|x| badness(problem, f, &sites[f], &x.shape, &x.motion, tol))).collect::<Vec<_>>()
-    });
-    for (sf, r) in fits.iter_mut().zip(rated) {
-        for (ti, b) in r.into_iter().enumerate() {
-            if let Some(b) = b {
-                sf.bad[ti] = b;
-            }
-        }
-    }
 }
 
 /// The best local fit of a segment (lowest RMS), if any.

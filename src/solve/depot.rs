@@ -14,6 +14,7 @@ use crate::clock::Stopwatch;
 
 use super::candidates::{coverage, dedup_candidates, samples, Candidate};
 use super::discrete::{self, Assignment, Instance};
+use super::rejudge::Rejudge;
 use super::stages::{Cover, CoverItem, Done, Job, Mapper, RefitItem};
 use super::Progress;
 
@@ -77,6 +78,7 @@ pub async fn search(
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<Candidate>,
+    rejudge: &mut Rejudge,
     mapper: &dyn Mapper,
 ) -> Result<Vec<Paneling>, Error> {
     let mut add = |k: &str, t: Stopwatch| *seconds.entry(k.to_string()).or_insert(0.0) += t.seconds();
@@ -101,7 +103,7 @@ pub async fn search(
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {
         let t = Stopwatch::start();
-        let mut cands: Vec<Candidate> = crate::par::map(registered, |c| judged(problem, prep, c)).into_iter().flatten().collect();
+        let mut cands: Vec<Candidate> = rejudge.judge(problem, prep, registered, 0).into_iter().flatten().collect();
         let own = own_fallbacks(prep, &cands);
         cands.extend(own);
         add("judge", t);
@@ -121,8 +123,9 @@ pub async fn search(
             if refits.is_empty() {
                 break;
             }
-            cands.extend(crate::par::map(&refits, |c| judged(problem, prep, c)).into_iter().flatten());
+            let from = registered.len();
             registered.extend(refits);
+            cands.extend(rejudge.judge(problem, prep, registered, from).into_iter().flatten());
             let t = Stopwatch::start();
             assignment = cover(problem, prep, &cands);
             add("discrete", t);
@@ -160,19 +163,6 @@ fn own_fallbacks(prep: &Prepared, cands: &[Candidate]) -> Vec<Candidate> {
         }
     }
     out
-}
-
-/// The candidate with only the pairs it covers at `prep`'s thresholds (None if none).
-fn judged(problem: &Problem, prep: &Prepared, c: &Candidate) -> Option<Candidate> {
-    let covers: Vec<_> = c
-        .covers
-        .iter()
-        .filter_map(|(f, m, _)| {
-            let b = super::accept::badness_above(problem, *f, &prep.sites[*f], &c.shape, m, 1.0);
-            (b <= 1.0).then_some((*f, *m, b))
-        })
-        .collect();
-    (!covers.is_empty()).then(|| Candidate { covers, ..c.clone() })
 }
 
 /// Candidate molds with the pairs registered at `prep`'s share (judged there; see

@@ -10,6 +10,7 @@ pub mod discrete;
 pub mod fallbacks;
 pub mod frontier;
 pub mod prepared;
+pub mod rejudge;
 pub mod stages;
 pub mod upgrade;
 pub mod warm;
@@ -164,12 +165,12 @@ pub async fn solve_problem_on(
     let paneling = match options.method {
         Method::Custom => Paneling::all_custom(problem),
         method => {
-            let (prep, mut registered) = match kept {
-                Some((prep, registered)) => {
+            let (prep, mut registered, mut rejudge) = match kept {
+                Some((prep, registered, rejudge)) => {
                     mapper.context(problem, &prep.fits, &[prep.tol.share]);
-                    (prep, registered)
+                    (prep, registered, rejudge)
                 }
-                None => (depot::prepare(problem, &settings, progress, (0.05, 0.4), mapper).await?, Vec::new()),
+                None => (depot::prepare(problem, &settings, progress, (0.05, 0.4), mapper).await?, Vec::new(), rejudge::Rejudge::default()),
             };
             lap("fit", &mut seconds);
             match method {
@@ -187,7 +188,7 @@ pub async fn solve_problem_on(
                 }
                 _ => {
                     lap("fit", &mut seconds);
-                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered, mapper).await?;
+                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered, &mut rejudge, mapper).await?;
                     // The strict round is valid by construction only where the custom fallback
                     // (F itself) meets its neighbours: where it did not, the guarantee's
                     // upgrades can cascade. When they added more than `REPAIR_RERUN` of the
@@ -195,10 +196,10 @@ pub async fn solve_problem_on(
                     // valid result wins (a cold solve only).
                     if repair > REPAIR_RERUN * best.cost(problem) && !warm_started {
                         let other = depot::DepotSettings { strict_trials: !settings.strict_trials, ..settings };
-                        let mut reg2 = Vec::new();
-                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2, mapper).await?;
+                        let (mut reg2, mut rejudge2) = (Vec::new(), rejudge::Rejudge::default());
+                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2, &mut rejudge2, mapper).await?;
                         if alt.cost(problem) < best.cost(problem) - 1e-9 {
-                            (best, registered) = (alt, reg2);
+                            (best, registered, rejudge) = (alt, reg2, rejudge2);
                         }
                     }
                     let t = Stopwatch::start();
@@ -218,7 +219,7 @@ pub async fn solve_problem_on(
                             known.remove(0);
                         }
                     }
-                    *warm = Some(Warm::new(problem, prep, registered, std::mem::take(&mut known)));
+                    *warm = Some(Warm::new(problem, prep, registered, rejudge, std::mem::take(&mut known)));
                     best
                 }
             }
@@ -257,6 +258,7 @@ async fn schedule(
     progress: &mut dyn Progress,
     seconds: &mut BTreeMap<String, f64>,
     registered: &mut Vec<candidates::Candidate>,
+    rejudge: &mut rejudge::Rejudge,
     mapper: &dyn stages::Mapper,
 ) -> Result<(Paneling, f64), Error> {
     // Over the whole layout the displacement gains little for its cost (library: 2 s more for
@@ -269,7 +271,7 @@ async fn schedule(
         .map(|s| prep.with_share(problem, *s))
         .collect();
     let preps: Vec<&depot::Prepared> = std::iter::once(prep).chain(relaxed.iter()).collect();
-    let panelings = depot::search(problem, &preps, settings, progress, seconds, registered, mapper).await?;
+    let panelings = depot::search(problem, &preps, settings, progress, seconds, registered, rejudge, mapper).await?;
     let mut best: Option<(f64, Paneling)> = None;
     let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {

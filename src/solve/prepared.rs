@@ -12,7 +12,8 @@ use crate::molds::{project_world, LocalFrame, MoldType};
 use crate::problem::Problem;
 
 use super::accept::{build_sites, site_geometry, SegmentSites, SiteGeometry, Tolerance};
-use super::candidates::{best_fit, rate_fits, Coarse, SegmentFits, SigIndex};
+use super::candidates::{best_fit, Coarse, SegmentFits, SigIndex};
+use super::rejudge::FitErrors;
 use super::depot::DepotSettings;
 use super::stages::{Done, Job, Mapper};
 use super::Progress;
@@ -33,6 +34,8 @@ pub struct Prepared {
     pub index: SigIndex,
     /// Per edge and sample, the common reference normal and what the sites take from F.
     pub geometry: Vec<Vec<SiteGeometry>>,
+    /// The fits' errors at `tol`'s share, for rating them at other kink limits.
+    pub fit_errors: FitErrors,
 }
 
 /// The local fits of every segment (the `fits` map stage on `mapper`), assembled at the
@@ -69,9 +72,9 @@ impl Prepared {
         };
         let geometry = site_geometry(problem, &reference);
         let sites = build_sites(problem, &tol, &geometry);
-        rate_fits(problem, &mut fits, &sites, &tol);
+        let fit_errors = FitErrors::rate(problem, &mut fits, &sites, share);
         let index = SigIndex::build(&fits, types.len());
-        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index }
+        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index, fit_errors }
     }
 
     /// Segment `f`'s own fit of type `ti` as a registration anchor: its panel frame in mold
@@ -88,7 +91,11 @@ impl Prepared {
         let tol = Tolerance { share, ..self.tol };
         let mut fits = self.fits.clone();
         let sites = build_sites(problem, &tol, &self.geometry);
-        rate_fits(problem, &mut fits, &sites, &tol);
-        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), geometry: self.geometry.clone(), index: self.index.clone() }
+        // At the same share (a kink change) the kept errors rate the fits; else in full.
+        let fit_errors = match self.fit_errors.rerate(&mut fits, &sites, share) {
+            Some(()) => self.fit_errors.clone(),
+            None => FitErrors::rate(problem, &mut fits, &sites, share),
+        };
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), geometry: self.geometry.clone(), index: self.index.clone(), fit_errors }
     }
 }

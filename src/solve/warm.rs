@@ -19,6 +19,7 @@ use crate::solution::Paneling;
 
 use super::candidates::Candidate;
 use super::depot::Prepared;
+use super::rejudge::Rejudge;
 
 /// How many known panelings a [`Warm`] keeps (the most recent).
 pub const KNOWN_MAX: usize = 64;
@@ -93,13 +94,13 @@ impl Known {
 /// (when it ran the solver) and the valid panelings known for the model.
 pub struct Warm {
     key: Key,
-    fits: Option<(Prepared, Vec<Candidate>)>,
+    fits: Option<(Prepared, Vec<Candidate>, Rejudge)>,
     known: Vec<Known>,
 }
 
 impl Warm {
-    pub(crate) fn new(problem: &Problem, prep: Prepared, registered: Vec<Candidate>, known: Vec<Known>) -> Warm {
-        Warm { key: Key::of(problem), fits: Some((prep, registered)), known }
+    pub(crate) fn new(problem: &Problem, prep: Prepared, registered: Vec<Candidate>, rejudge: Rejudge, known: Vec<Known>) -> Warm {
+        Warm { key: Key::of(problem), fits: Some((prep, registered, rejudge)), known }
     }
 
     /// Only the known panelings of `warm` (its fits dropped): the next solve is cold but keeps
@@ -134,16 +135,16 @@ impl Warm {
 
     /// Splits a state for a solve of `problem`: the kept fits re-judged at its limits where
     /// they fit it, and the known panelings where the model is the same.
-    pub(crate) fn split(warm: Option<Warm>, problem: &Problem) -> (Option<(Prepared, Vec<Candidate>)>, Vec<Known>) {
+    pub(crate) fn split(warm: Option<Warm>, problem: &Problem) -> (Option<(Prepared, Vec<Candidate>, Rejudge)>, Vec<Known>) {
         let Some(w) = warm else { return (None, Vec::new()) };
         let key = Key::of(problem);
         if w.key.model != key.model {
             return (None, Vec::new());
         }
         let fits = if w.key == key {
-            w.fits.map(|(prep, registered)| {
+            w.fits.map(|(prep, registered, rejudge)| {
                 let share = prep.tol.share;
-                (prep.with_share(problem, share), registered)
+                (prep.with_share(problem, share), registered, rejudge)
             })
         } else {
             None
