@@ -137,8 +137,9 @@ pub fn coverage(
     trial_ok: f64,
 ) -> Vec<(usize, crate::molds::Motion, f64)> {
     let near = index.near(ti, sig, radius, max_pairs);
-    let mut out = Vec::new();
-    for (_, f) in near {
+    // The pairs are independent: mapped in parallel (`par`, in pair order), so that a stage of
+    // a few candidates (an own-fit fallback round) still uses every thread.
+    crate::par::map(&near, |&(_, f)| {
         let mut starts = Vec::with_capacity(2);
         starts.extend(fits[f].fits[ti].as_ref().map(|x| x.motion));
         if let (Some(a), Some(t)) = (anchor, fits[f].frames[ti].as_ref()) {
@@ -153,9 +154,9 @@ pub fn coverage(
         // trials that ended within twice the allowance ended beyond it, and 8 of them would
         // have been covered after all.
         let allowance = tol.share * tol.divergence;
-        let Some(trial) = register_within_from(shape, &coarse[f].samples(), &starts, 2.0 * allowance) else { continue };
+        let trial = register_within_from(shape, &coarse[f].samples(), &starts, 2.0 * allowance)?;
         if trial.max > allowance {
-            continue;
+            return None;
         }
         // The trial's own placement, judged on all samples, is kept when it is good enough for
         // the strictest share it will be judged at (badness ≤ `trial_ok` here), or too far off
@@ -164,21 +165,22 @@ pub fn coverage(
         // would fail the strict one that the full registration passes).
         let b = badness_above(problem, f, &sites[f], shape, &trial.motion, REFINE_BELOW);
         if b <= trial_ok || b >= REFINE_BELOW {
-            out.push((f, trial.motion, b));
-            continue;
+            return Some((f, trial.motion, b));
         }
         // The refined placement fits the samples best in RMS, not always in the worst sample:
         // keep whichever of the two is better by badness.
         let s = samples(problem, f);
-        match register(shape, &s, Some(&trial.motion)) {
+        Some(match register(shape, &s, Some(&trial.motion)) {
             Some(r) => {
                 let br = badness_above(problem, f, &sites[f], shape, &r.motion, b);
-                out.push(if br <= b { (f, r.motion, br) } else { (f, trial.motion, b) });
+                if br <= b { (f, r.motion, br) } else { (f, trial.motion, b) }
             }
-            None => out.push((f, trial.motion, b)),
-        }
-    }
-    out
+            None => (f, trial.motion, b),
+        })
+    })
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// A trial placement this far over its limits (badness) is kept as it is, without the
