@@ -55,25 +55,46 @@ const RESTARTS: usize = 8;
 
 /// Greedy facility location followed by local search, restarted from the best few first
 /// choices (greedy's classic failure is a good-looking first mold that blocks a better pair).
+/// The plain run and the restarts are independent: they run side by side (`par`, in order) and
+/// the first of the cheapest is kept, as in one run after another.
 pub fn solve(inst: &Instance) -> Assignment {
-    let mut best = greedy(inst, None);
-    local_search(inst, &mut best);
-    let mut best_cost = inst.cost(&best);
     let nc = inst.mold_cost.len();
     let cost0 = inst.fallback.to_vec();
     let open0 = vec![false; nc];
     let mut first: Vec<(f64, usize)> = (0..nc).map(|c| (gain(inst, c, &cost0, &open0), c)).filter(|g| g.0 > 0.0).collect();
     first.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    for &(_, c) in first.iter().take(RESTARTS) {
-        let mut a = greedy(inst, Some(c));
+    let starts: Vec<Option<usize>> = std::iter::once(None).chain(first.iter().take(RESTARTS).map(|f| Some(f.1))).collect();
+    let runs = crate::par::map(&starts, |&start| {
+        let mut a = greedy(inst, start);
         local_search(inst, &mut a);
         let cost = inst.cost(&a);
+        (a, cost)
+    });
+    let mut runs = runs.into_iter();
+    let (mut best, mut best_cost) = runs.next().expect("the plain run");
+    for (a, cost) in runs {
         if cost < best_cost - 1e-9 {
             best = a;
             best_cost = cost;
         }
     }
     best
+}
+
+/// A candidate's (possibly stale) gain in the greedy's heap: the largest gain first, the
+/// smallest index among equal gains.
+#[derive(Clone, Copy, PartialEq)]
+struct Entry(f64, usize);
+impl Eq for Entry {}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))
+    }
+}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
 }
 
 /// Net saving of opening candidate `c` given the segments' current costs.
@@ -102,24 +123,18 @@ fn greedy(inst: &Instance, first: Option<usize>) -> Assignment {
     if let Some(c) = first {
         take(c, &mut cost, &mut open, &mut choice);
     }
-    // Greedy with lazy gains: a candidate's gain only falls as segments get cheaper.
-    let mut heap: Vec<(f64, usize)> = (0..nc).map(|c| (gain(inst, c, &cost, &open), c)).collect();
-    loop {
-        // pick the best up-to-date gain (lazy: re-evaluate the top until it is fresh)
-        heap.retain(|(g, _)| *g > 1e-12);
-        if heap.is_empty() {
-            break;
-        }
-        heap.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
-        let (g_old, c) = *heap.last().expect("non-empty");
+    // Greedy with lazy gains: a candidate's gain only falls as segments get cheaper, so the
+    // top of the heap is re-evaluated until it is fresh (entries of no gain drop out).
+    let mut heap: std::collections::BinaryHeap<Entry> = (0..nc).map(|c| Entry(gain(inst, c, &cost, &open), c)).filter(|e| e.0 > 1e-12).collect();
+    while let Some(Entry(g_old, c)) = heap.pop() {
         let g = gain(inst, c, &cost, &open);
-        let next = heap.len().checked_sub(2).map(|i| heap[i].0).unwrap_or(f64::NEG_INFINITY);
+        let next = heap.peek().map_or(f64::NEG_INFINITY, |e| e.0);
         if g + 1e-12 < g_old && g < next {
-            let last = heap.len() - 1;
-            heap[last].0 = g;
+            if g > 1e-12 {
+                heap.push(Entry(g, c));
+            }
             continue;
         }
-        heap.pop();
         if g <= 1e-12 {
             continue;
         }
