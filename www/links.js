@@ -160,7 +160,9 @@ export function makeLinks({ app, early, present, showError, setStatus, setContro
         showError(`the linked view: ${e.message ?? e}`, { status: false });
       }
     }
-    if (link.camera) app.view?.setCamera(link.camera);
+    // The renderer may still be starting (it frames the model when it comes up, after a quick
+    // frontier): the link's camera goes on after that.
+    if (link.camera) { await app.viewStarted; app.view?.setCamera(link.camera); }
     if (link.present || (published && !new URLSearchParams(location.search).has('workbench'))) present.enter();
   }
 

@@ -40,6 +40,7 @@ const app = {
   inputGeometry: null, // the loaded surface alone (drawn until the first result)
   opening: null,       // a published site's opening frame's header (opening.js), once drawn
   openingCamera: null, // the camera a published site's link names for its opening frame
+  viewStarted: null,   // settles once the renderer has started (or failed to): boot()'s startView()
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result.
@@ -474,6 +475,7 @@ async function boot() {
   // The renderer starts while the worker compiles, loads and solves: the first paneling waits
   // for the slower of the two, not for both in turn.
   const viewP = startView();
+  app.viewStarted = viewP;
   const saved = await early.saved;
   const first = await early.load;
   if (saved?.input) {
