@@ -79,6 +79,9 @@ pub struct Solution {
     pub report: Report,
     pub panel_meshes: Vec<PanelMesh>,
     pub paneling: Paneling,
+    /// Per report seam, the kink (degrees) at each sample as the evaluation measured it (the
+    /// report keeps only the maxima): the page's kink heat map and histogram.
+    pub seam_kink_deg: Vec<Vec<f64>>,
 }
 
 /// Solves a project.
@@ -434,5 +437,6 @@ pub fn finish_evaluated(problem: &Problem, paneling: &Paneling, ev: Evaluation, 
     });
     seconds.insert("total".to_string(), clock.seconds());
     let report = build_report(problem, paneling, &ev, seconds.clone());
-    Solution { report, panel_meshes, paneling: paneling.clone() }
+    let seam_kink_deg = ev.seams.into_iter().map(|s| s.kink_deg).collect();
+    Solution { report, panel_meshes, paneling: paneling.clone(), seam_kink_deg }
 }

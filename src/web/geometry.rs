@@ -2,22 +2,19 @@
 //! arrays that cross to the page as transferable typed arrays (never JSON).
 //!
 //! Positions are relative to the model centre (so `f32` keeps millimetre precision on
-//! buildings far from the origin); the centre itself goes as `f64`. Divergence and kink per
-//! seam sample are recomputed from the report the way `paneling check` does (mold equations,
-//! normals oriented to the segment's side of F). Per-vertex scalar fields for the heat maps are
+//! buildings far from the origin); the centre itself goes as `f64`. Divergence per seam sample
+//! is the distance between the report's two panel points; the kink is the evaluation's
+//! ([`Solution::seam_kink_deg`]: the normals of the two panels there, each oriented to its
+//! segment's side of F). Per-vertex scalar fields for the heat maps are
 //! interpolated (inverse-distance weights) from the seam samples of the vertex's own panel —
 //! importance from the per-sample kink limits — except deviation, which is measured at every
 //! vertex against the reference surface.
 
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use wasm_bindgen::JsValue;
 
-use crate::geom::sampling::normal_on_side;
-use crate::io::report::Report;
-use crate::molds::{MoldType, Shape};
 use crate::problem::Problem;
-use crate::quality::metrics::angle_deg;
 
 use crate::io::export::PanelMesh;
 use crate::solve::Solution;
@@ -69,33 +66,6 @@ fn vertex_normals(pos: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
     n.iter().map(|v| v.normalize_or_zero()).collect()
 }
 
-/// The unit normal of panel `i` at its point `p`, oriented to its segment's side of F (as
-/// `quality::check` computes it): the mold's normal for analytic panels, F's smooth normal for
-/// custom ones.
-fn panel_normal(problem: &Problem, report: &Report, shapes: &[Option<Shape>], i: usize, p: DVec3) -> DVec3 {
-    let rp = &report.panels[i];
-    let centre = problem.segments.get(rp.segment).map_or(p, |s| s.fan.centre);
-    match shapes.get(rp.mold).and_then(|s| s.as_ref()) {
-        Some(s) if s.kind != MoldType::Custom => {
-            let r = DMat3::from_cols_array_2d(&rp.rotation).transpose();
-            let (_, n) = s.project(r.transpose() * (p - DVec3::from_array(rp.translation)));
-            let nw = r * n;
-            let front = normal_on_side(&problem.surface, problem.surface.closest(p).point, centre);
-            if nw.dot(front) < 0.0 { -nw } else { nw }
-        }
-        _ => normal_on_side(&problem.surface, problem.surface.closest(p).point, centre),
-    }
-}
-
-/// Each mold's shape from the report (None where the type or a parameter is unknown).
-fn shapes(report: &Report) -> Vec<Option<Shape>> {
-    report.molds.iter().map(|m| {
-        let kind = MoldType::from_name(&m.kind)?;
-        let params: Option<Vec<f64>> = kind.param_names().iter().map(|n| m.params.get(*n).copied()).collect();
-        Some(Shape { kind, params: params? })
-    }).collect()
-}
-
 fn push3(v: &mut Vec<f32>, p: DVec3) {
     v.extend_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
 }
@@ -131,20 +101,15 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
     let (c, mut g) = framed(surf.iter().chain(panels.iter().flat_map(|m| m.positions.iter())));
 
     let normals: Vec<Vec<DVec3>> = panels.iter().map(|m| vertex_normals(&m.positions, &m.triangles)).collect();
-    let shapes = shapes(report);
     let importance = project.importance.as_ref().map(|i| (i.kink_min_deg, i.kink_max_deg));
     let mut samples: Vec<Vec<Sample>> = (0..panels.len()).map(|_| Vec::new()).collect();
     let mut any_importance = false;
-    for s in &report.seams {
+    for (s, kinks) in report.seams.iter().zip(&sol.seam_kink_deg) {
         let [pi, pj] = s.panels;
         for k in 0..s.curve_points.len() {
             let a = DVec3::from_array(s.points_i[k]);
             let b = DVec3::from_array(s.points_j[k]);
-            let kink = if s.sharp || pi >= report.panels.len() || pj >= report.panels.len() {
-                None
-            } else {
-                Some(angle_deg(panel_normal(problem, report, &shapes, pi, a), panel_normal(problem, report, &shapes, pj, b)))
-            };
+            let kink = if s.sharp { None } else { kinks.get(k).copied() };
             let imp = match (importance, s.kink_limit_deg.as_ref().and_then(|l| l.get(k))) {
                 (Some((lo, hi)), Some(lim)) if hi > lo => {
                     any_importance = true;
