@@ -3,8 +3,9 @@
 // the machine's load drifts over all of them alike). Per load: the first paneling on screen
 // (`metrics().firstPaneling`, ms since navigation start), the opening solve in the worker and
 // its report's stage seconds, then a warm re-solve after a kink change (kink × 1.5) timed from
-// `solve()` to its result on screen. Prints every run and the medians as `# ` lines, and the
-// ratio of each worker count's median solve to one worker's.
+// `solve()` to its result on screen (the page's `paneling:shown`, after the frame and tables).
+// Prints every run and the medians as `# ` lines, and the ratio of each worker count's median
+// solve to one worker's.
 //
 //   node scripts/bench-split.mjs [--examples facade,library] [--workers 1,2] [--runs 5] [--json out.json]
 //
@@ -46,10 +47,13 @@ async function once(browser, srv, example, workers) {
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
     const warm = await page.evaluate(async (kink) => {
       const t0 = performance.now();
+      // On screen: the page's 'paneling:shown', sent once the result's frame and its tables
+      // are drawn (the autosave that follows is not waited for).
+      let shown = null;
+      document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
       await window.paneling.solve({ kink_deg: kink });
-      const ms = performance.now() - t0;
       const m = window.paneling.metrics();
-      return { ms, worker: m.solves.at(-1), seconds: window.paneling.report().seconds };
+      return { ms: shown ?? performance.now() - t0, worker: m.solves.at(-1), seconds: window.paneling.report().seconds };
     }, first.kink * 1.5);
     if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
     return { ...first, warm };
