@@ -238,14 +238,18 @@ pub struct Context {
 }
 
 impl Context {
-    /// The encoded context and its id (a fingerprint of the bytes).
+    /// The encoded context and its id (a fingerprint of the bytes). The fits go as the fits
+    /// job gives them, unrated (every badness ∞), whatever share or kink limits they were rated
+    /// at since: every assembly rates them again, and so the same fits keep one id — a warm
+    /// re-solve's helpers recognise the fits they hold and derive their prepared fits from them.
     pub fn encode(types: &[MoldType], fits: &[SegmentFits]) -> (Vec<u8>, u64) {
         #[derive(Serialize)]
         struct Borrowed<'a> {
             types: &'a [MoldType],
             fits: &'a [SegmentFits],
         }
-        let bytes = postcard::to_allocvec(&Borrowed { types, fits }).expect("fits serialise");
+        let unrated: Vec<SegmentFits> = fits.iter().map(|f| SegmentFits { bad: vec![f64::INFINITY; f.bad.len()], ..f.clone() }).collect();
+        let bytes = postcard::to_allocvec(&Borrowed { types, fits: &unrated }).expect("fits serialise");
         let id = crate::io::frontier::fnv1a64(&bytes);
         (bytes, id)
     }
