@@ -126,6 +126,32 @@ pub fn build_sites(problem: &Problem, tol: &Tolerance, geometry: &[Vec<SiteGeome
     })
 }
 
+/// `error / allowance`, infinite where the allowance is 0.
+#[inline]
+pub(crate) fn ratio(error: f64, allowance: f64) -> f64 {
+    if allowance > 0.0 { error / allowance } else { f64::INFINITY }
+}
+
+/// A placed panel's errors at seam sample `s`: its divergence ratio and, where `s` has a kink
+/// allowance, the angle (radians) between the panel's normal (turned to the reference's side)
+/// and the reference normal.
+#[inline]
+pub(crate) fn sample_errors(shape: &Shape, motion: &Motion, s: &SiteSample) -> (f64, Option<f64>) {
+    let (p, n) = project_world(shape, motion, s.point);
+    let div = ratio((p - s.point).length(), s.div_allow);
+    let angle = s.kink_allow.is_finite().then(|| {
+        let n = if n.dot(s.normal) < 0.0 { -n } else { n };
+        m::atan2(n.cross(s.normal).length(), n.dot(s.normal))
+    });
+    (div, angle)
+}
+
+/// A placed panel's deviation ratio at interior point `q` of a segment with `sites`.
+#[inline]
+pub(crate) fn interior_ratio(shape: &Shape, motion: &Motion, q: DVec3, sites: &SegmentSites) -> f64 {
+    (project_world(shape, motion, q).0 - q).length() / sites.deviation_allow
+}
+
 /// How far a placed panel is from acceptance: the largest ratio of error to allowance over all
 /// its samples (≤ 1 means accepted). The allowances come from `sites` (built at `_tol`'s share).
 pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, _tol: &Tolerance) -> f64 {
@@ -138,13 +164,10 @@ pub fn badness(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape,
 pub fn badness_above(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion, cap: f64) -> f64 {
     let mut worst: f64 = 0.0;
     for s in &sites.samples {
-        let (p, n) = project_world(shape, motion, s.point);
-        let d = (p - s.point).length();
-        worst = worst.max(if s.div_allow > 0.0 { d / s.div_allow } else { f64::INFINITY });
-        if s.kink_allow.is_finite() {
-            let n = if n.dot(s.normal) < 0.0 { -n } else { n };
-            let ang = m::atan2(n.cross(s.normal).length(), n.dot(s.normal));
-            worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
+        let (div, angle) = sample_errors(shape, motion, s);
+        worst = worst.max(div);
+        if let Some(ang) = angle {
+            worst = worst.max(ratio(ang, s.kink_allow));
         }
         if worst > cap.min(1e6) {
             return worst;
@@ -152,8 +175,7 @@ pub fn badness_above(problem: &Problem, f: usize, sites: &SegmentSites, shape: &
     }
     let seg = &problem.segments[f];
     for &q in &seg.points[..seg.interior] {
-        let (p, _) = project_world(shape, motion, q);
-        worst = worst.max((p - q).length() / sites.deviation_allow);
+        worst = worst.max(interior_ratio(shape, motion, q, sites));
         if worst > cap {
             return worst;
         }

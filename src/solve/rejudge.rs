@@ -13,11 +13,10 @@
 //! segment's sites differ from those its entries were made with in anything but the kink
 //! allowances, the entries are made again.
 
-use crate::math as m;
-use crate::molds::{project_world, Motion, Shape};
+use crate::molds::{Motion, Shape};
 use crate::problem::Problem;
 
-use super::accept::SegmentSites;
+use super::accept::{interior_ratio, ratio, sample_errors, SegmentSites};
 use super::candidates::{Candidate, SegmentFits};
 use super::prepared::Prepared;
 
@@ -81,17 +80,14 @@ fn measure(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, mot
     let mut kink: f64 = 0.0;
     let mut angles = Vec::new();
     for s in &sites.samples {
-        let (p, n) = project_world(shape, motion, s.point);
-        let d = (p - s.point).length();
-        rest = rest.max(if s.div_allow > 0.0 { d / s.div_allow } else { f64::INFINITY });
+        let (div, angle) = sample_errors(shape, motion, s);
+        rest = rest.max(div);
         if rest > 1.0 {
             return (None, Errors::Dead);
         }
-        if s.kink_allow.is_finite() {
-            let n = if n.dot(s.normal) < 0.0 { -n } else { n };
-            let ang = m::atan2(n.cross(s.normal).length(), n.dot(s.normal));
+        if let Some(ang) = angle {
             angles.push(ang as f32);
-            kink = kink.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
+            kink = kink.max(ratio(ang, s.kink_allow));
             if kink > 1.0 && !full {
                 return (None, Errors::Unknown);
             }
@@ -99,8 +95,7 @@ fn measure(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, mot
     }
     let seg = &problem.segments[f];
     for &q in &seg.points[..seg.interior] {
-        let (p, _) = project_world(shape, motion, q);
-        rest = rest.max((p - q).length() / sites.deviation_allow);
+        rest = rest.max(interior_ratio(shape, motion, q, sites));
         if rest > 1.0 {
             return (None, Errors::Dead);
         }
@@ -122,7 +117,7 @@ fn from_kept(sites: &SegmentSites, e: &Errors) -> Result<Option<f64>, ()> {
     let mut a = angles.iter();
     for s in sites.samples.iter().filter(|s| s.kink_allow.is_finite()) {
         let ang = f64::from(*a.next().expect("one angle per kinked sample"));
-        worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
+        worst = worst.max(ratio(ang, s.kink_allow));
     }
     if (worst - 1.0).abs() <= NEAR {
         Err(())
@@ -228,16 +223,12 @@ fn replay_measure(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Sha
     let mut div = Vec::with_capacity(sites.samples.len());
     let mut angles = Vec::new();
     for s in &sites.samples {
-        let (p, n) = project_world(shape, motion, s.point);
-        let d = (p - s.point).length();
-        div.push(if s.div_allow > 0.0 { d / s.div_allow } else { f64::INFINITY });
-        if s.kink_allow.is_finite() {
-            let n = if n.dot(s.normal) < 0.0 { -n } else { n };
-            angles.push(m::atan2(n.cross(s.normal).length(), n.dot(s.normal)));
-        }
+        let (d, angle) = sample_errors(shape, motion, s);
+        div.push(d);
+        angles.extend(angle);
     }
     let seg = &problem.segments[f];
-    let interior = seg.points[..seg.interior].iter().fold(0.0f64, |w, &q| w.max((project_world(shape, motion, q).0 - q).length() / sites.deviation_allow));
+    let interior = seg.points[..seg.interior].iter().fold(0.0f64, |w, &q| w.max(interior_ratio(shape, motion, q, sites)));
     Replay { div: div.into_boxed_slice(), angles: angles.into_boxed_slice(), interior }
 }
 
@@ -248,7 +239,7 @@ fn replay(sites: &SegmentSites, r: &Replay) -> f64 {
         worst = worst.max(*d);
         if s.kink_allow.is_finite() {
             let ang = *a.next().expect("one angle per kinked sample");
-            worst = worst.max(if s.kink_allow > 0.0 { ang / s.kink_allow } else { f64::INFINITY });
+            worst = worst.max(ratio(ang, s.kink_allow));
         }
         if worst > BADNESS_STOP {
             return worst;
