@@ -25,32 +25,33 @@ const sec = (ms) => (ms / 1000).toFixed(2);
 /// One backend: `runs` fresh loads of `?example=…` in `browser` (launched for `backend`).
 /// Returns {backend, times, solves, boots, median, medianSolve}.
 export async function measureFirstPaneling({ browser, srv, backend, runs = 5, example = 'facade' }) {
-  const times = [], solves = [], boots = [];
+  const times = [], solves = [], boots = [], frames = [];
   for (let i = 0; i < runs; i++) {
     const { page, context, log } = await openPage(browser, srv, backend, example === 'facade' ? '' : `example=${example}`);
     try {
       await waitState(page, 'done,error');
       await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
-      const m = await page.evaluate(() => window.paneling.metrics());
+      const m = await page.evaluate(() => ({ ...window.paneling.metrics(), frames: window.paneling.renderer().frames }));
       const px = await canvasStats(page);
       if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${backend} load ${i + 1}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
       if (log.errors.length) throw new Error(`${backend} load ${i + 1}: page errors: ${log.errors.join('; ')}`);
       times.push(m.firstPaneling);
       solves.push(m.solves[0]);
       boots.push(m.boot ?? null);
+      frames.push(m.frames);
     } finally {
       await context.close();
     }
   }
   const overheads = times.map((t, i) => t - solves[i]);
-  return { backend, example, times, solves, overheads, boots, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
+  return { backend, example, times, solves, overheads, boots, frames, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
 }
 
 /// The `# ` line of one backend's result.
 export function describeResult(r) {
   return `# ${r.backend}: time to first paneling (${r.example}): median ${sec(r.median)} s over ${r.times.length} loads ` +
     `[${r.times.map(sec).join(', ')}]; of which solving in the worker: median ${sec(r.medianSolve)} s [${r.solves.map(sec).join(', ')}]; ` +
-    `the rest (page start-up, load, transfer, drawing): median ${sec(r.medianOverhead)} s`;
+    `the rest (page start-up, load, transfer, drawing): median ${sec(r.medianOverhead)} s; frames drawn by then [${r.frames.join(', ')}]`;
 }
 
 async function main() {

@@ -33,7 +33,10 @@ export class View {
     this.material = 'auto';
     this.onPick = () => {};
     this.onFrame = () => {};
-    new ResizeObserver(() => this.requestRender()).observe(canvas);
+    // A frame on a resize; not on the observer's first notice of the size already drawn
+    // (each frame is a full-canvas pass: on a software renderer ~0.3 s of CPU beside the solve).
+    this.drawn = null;
+    new ResizeObserver(() => { if (this.targetSize() !== this.drawn) this.requestRender(); }).observe(canvas);
     this.bindMouse();
   }
 
@@ -41,10 +44,14 @@ export class View {
     return this.v.frames();
   }
 
-  resizeIfNeeded() {
+  /// The canvas size in device pixels, as `${w}x${h}`.
+  targetSize() {
     const dpr = window.devicePixelRatio || 1;
-    const w = Math.max(1, Math.round(this.canvas.clientWidth * dpr));
-    const h = Math.max(1, Math.round(this.canvas.clientHeight * dpr));
+    return `${Math.max(1, Math.round(this.canvas.clientWidth * dpr))}x${Math.max(1, Math.round(this.canvas.clientHeight * dpr))}`;
+  }
+
+  resizeIfNeeded() {
+    const [w, h] = this.targetSize().split('x').map(Number);
     if (this.canvas.width !== w || this.canvas.height !== h) {
       this.canvas.width = w;
       this.canvas.height = h;
@@ -56,7 +63,10 @@ export class View {
   renderNow() {
     this.resizeIfNeeded();
     const ok = this.v.render();
-    if (ok) this.onFrame(this.v.frames());
+    if (ok) {
+      this.drawn = `${this.canvas.width}x${this.canvas.height}`;
+      this.onFrame(this.v.frames());
+    }
     return ok;
   }
 

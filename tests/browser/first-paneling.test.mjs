@@ -1,7 +1,8 @@
 // Time to the first paneling on screen for the facade example: from navigation start
 // to the first frame drawn with a solution (the page's own boot: wasm start-up, renderer, worker,
 // load, solve, render), median of PANELING_FIRST_RUNS (5) fresh page loads, per backend. The
-// measurement is scripts/first-paneling.mjs (also runnable alone); every time is printed.
+// measurement is scripts/first-paneling.mjs (also runnable alone); every time is printed, and
+// no load draws more frames than the surface alone and the result.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -24,6 +25,9 @@ for (const backend of BACKENDS) {
       fs.writeFileSync(`${ARTIFACTS}/first-paneling-${backend}.json`, JSON.stringify(r, null, 1));
       assert.equal(r.times.length, RUNS);
       assert.ok(r.median > 0);
+      // The surface alone while the worker solves, then the result: every frame is a pass over
+      // the whole canvas (on a software renderer a few hundred ms of CPU beside the solve).
+      for (const f of r.frames) assert.ok(f >= 1 && f <= 2, `frames drawn by the first paneling: ${r.frames.join(', ')}`);
     });
   });
 }
