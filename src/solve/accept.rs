@@ -137,13 +137,21 @@ pub(crate) fn ratio(error: f64, allowance: f64) -> f64 {
 /// and the reference normal.
 #[inline]
 pub(crate) fn sample_errors(shape: &Shape, motion: &Motion, s: &SiteSample) -> (f64, Option<f64>) {
+    let (dist, angle) = sample_distance(shape, motion, s);
+    (ratio(dist, s.div_allow), angle)
+}
+
+/// [`sample_errors`] before the division by the divergence allowance: the distance from the
+/// sample's point to the placed panel, and the angle.
+#[inline]
+pub(crate) fn sample_distance(shape: &Shape, motion: &Motion, s: &SiteSample) -> (f64, Option<f64>) {
     let (p, n) = project_world(shape, motion, s.point);
-    let div = ratio((p - s.point).length(), s.div_allow);
+    let dist = (p - s.point).length();
     let angle = s.kink_allow.is_finite().then(|| {
         let n = if n.dot(s.normal) < 0.0 { -n } else { n };
         m::atan2(n.cross(s.normal).length(), n.dot(s.normal))
     });
-    (div, angle)
+    (dist, angle)
 }
 
 /// A placed panel's deviation ratio at interior point `q` of a segment with `sites`.

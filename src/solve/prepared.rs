@@ -72,7 +72,7 @@ impl Prepared {
         };
         let geometry = site_geometry(problem, &reference);
         let sites = build_sites(problem, &tol, &geometry);
-        let fit_errors = FitErrors::rate(problem, &mut fits, &sites, share);
+        let fit_errors = FitErrors::rate(problem, &mut fits, &sites);
         let index = SigIndex::build(&fits, types.len());
         Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index, fit_errors }
     }
@@ -91,10 +91,10 @@ impl Prepared {
         let tol = Tolerance { share, ..self.tol };
         let mut fits = self.fits.clone();
         let sites = build_sites(problem, &tol, &self.geometry);
-        // At the same share (a kink change) the kept errors rate the fits; else in full.
-        let fit_errors = match self.fit_errors.rerate(&mut fits, &sites, share) {
+        // The kept errors rate the fits at the new allowances (in full where the sites moved).
+        let fit_errors = match self.fit_errors.rerate(&mut fits, &sites) {
             Some(()) => self.fit_errors.clone(),
-            None => FitErrors::rate(problem, &mut fits, &sites, share),
+            None => FitErrors::rate(problem, &mut fits, &sites),
         };
         Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), geometry: self.geometry.clone(), index: self.index.clone(), fit_errors }
     }

@@ -16,7 +16,7 @@
 use crate::molds::{Motion, Shape};
 use crate::problem::Problem;
 
-use super::accept::{interior_ratio, ratio, sample_errors, SegmentSites};
+use super::accept::{interior_ratio, ratio, sample_distance, sample_errors, SegmentSites};
 use super::candidates::{Candidate, SegmentFits};
 use super::prepared::Prepared;
 
@@ -196,22 +196,46 @@ impl Rejudge {
     }
 }
 
-/// Every own fit's errors at one threshold share, for rating the fits again at other kink
-/// limits ([`Prepared::with_share`]): per sample its divergence ratio and, where it has a kink
-/// allowance, its angle, and the largest interior ratio. Rating from them replays
-/// `accept::badness` (every ratio in the same order, the same stop past 10⁶), so it equals
-/// rating the fits in full, to the bit.
+/// Every own fit's errors, for rating the fits again at other kink limits or another threshold
+/// share ([`Prepared::with_share`]): per sample its divergence (model units) and, where it has
+/// a kink allowance, its angle, and the largest interior ratio. Rating from them replays
+/// `accept::badness` (every ratio taken as it takes it, in the same order, the same stop past
+/// 10⁶), so it equals rating the fits in full, to the bit.
 #[derive(Debug, Clone)]
 pub struct FitErrors {
-    share: u64,
-    sites: Vec<SiteKey>,
+    /// What the errors were measured against, apart from the allowances that the replay
+    /// divides by (see [`SiteShape`]).
+    sites: Vec<SiteShape>,
     /// Per segment, per type (None without a fit).
     per: Vec<Vec<Option<Replay>>>,
 }
 
+/// What a segment's sites were when its fits' errors were measured, apart from the divergence
+/// and kink allowances (a replay divides by those): the samples' points and reference normals,
+/// which samples have a kink allowance, and the deviation allowance the interior ratio divides
+/// by.
+#[derive(Debug, Clone, PartialEq)]
+struct SiteShape {
+    points: Vec<[u64; 6]>,
+    kinked: Vec<bool>,
+    deviation: u64,
+}
+
+impl SiteShape {
+    fn of(sites: &SegmentSites) -> SiteShape {
+        SiteShape {
+            points: sites.samples.iter().map(|s| [s.point.x, s.point.y, s.point.z, s.normal.x, s.normal.y, s.normal.z].map(f64::to_bits)).collect(),
+            kinked: sites.samples.iter().map(|s| s.kink_allow.is_finite()).collect(),
+            deviation: sites.deviation_allow.to_bits(),
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Replay {
-    div: Box<[f64]>,
+    /// Per sample, the distance from its point to the placed panel (`sample_errors` divides it
+    /// by the sample's divergence allowance).
+    dist: Box<[f64]>,
     angles: Box<[f64]>,
     interior: f64,
 }
@@ -220,23 +244,23 @@ struct Replay {
 const BADNESS_STOP: f64 = 1e6;
 
 fn replay_measure(problem: &Problem, f: usize, sites: &SegmentSites, shape: &Shape, motion: &Motion) -> Replay {
-    let mut div = Vec::with_capacity(sites.samples.len());
+    let mut dist = Vec::with_capacity(sites.samples.len());
     let mut angles = Vec::new();
     for s in &sites.samples {
-        let (d, angle) = sample_errors(shape, motion, s);
-        div.push(d);
+        let (d, angle) = sample_distance(shape, motion, s);
+        dist.push(d);
         angles.extend(angle);
     }
     let seg = &problem.segments[f];
     let interior = seg.points[..seg.interior].iter().fold(0.0f64, |w, &q| w.max(interior_ratio(shape, motion, q, sites)));
-    Replay { div: div.into_boxed_slice(), angles: angles.into_boxed_slice(), interior }
+    Replay { dist: dist.into_boxed_slice(), angles: angles.into_boxed_slice(), interior }
 }
 
 fn replay(sites: &SegmentSites, r: &Replay) -> f64 {
     let mut worst: f64 = 0.0;
     let mut a = r.angles.iter();
-    for (s, d) in sites.samples.iter().zip(r.div.iter()) {
-        worst = worst.max(*d);
+    for (s, d) in sites.samples.iter().zip(r.dist.iter()) {
+        worst = worst.max(ratio(*d, s.div_allow));
         if s.kink_allow.is_finite() {
             let ang = *a.next().expect("one angle per kinked sample");
             worst = worst.max(ratio(ang, s.kink_allow));
@@ -251,20 +275,20 @@ fn replay(sites: &SegmentSites, r: &Replay) -> f64 {
 impl FitErrors {
     /// Rates every fit at `sites` (`fits[f].bad`: `accept::badness`) and keeps
     /// the errors (segments in parallel, `par`).
-    pub fn rate(problem: &Problem, fits: &mut [SegmentFits], sites: &[SegmentSites], share: f64) -> FitErrors {
+    pub fn rate(problem: &Problem, fits: &mut [SegmentFits], sites: &[SegmentSites]) -> FitErrors {
         let view: &[SegmentFits] = fits;
         let per: Vec<Vec<Option<Replay>>> = crate::par::map_range(0..view.len(), |f| {
             view[f].fits.iter().map(|x| x.as_ref().map(|x| replay_measure(problem, f, &sites[f], &x.shape, &x.motion))).collect()
         });
-        let kept = FitErrors { share: share.to_bits(), sites: sites.iter().map(SiteKey::of).collect(), per };
+        let kept = FitErrors { sites: sites.iter().map(SiteShape::of).collect(), per };
         kept.write(fits, sites);
         kept
     }
 
-    /// The same fits rated at `sites` of another kink limit: None where the share or anything
-    /// but the kink allowances differs (rate them in full then).
-    pub fn rerate(&self, fits: &mut [SegmentFits], sites: &[SegmentSites], share: f64) -> Option<()> {
-        let same = self.share == share.to_bits() && self.sites.len() == sites.len() && self.sites.iter().zip(sites).all(|(k, s)| *k == SiteKey::of(s));
+    /// The same fits rated at `sites` of another threshold share or kink limit: None where the
+    /// sites differ in more than their divergence and kink allowances (rate them in full then).
+    pub fn rerate(&self, fits: &mut [SegmentFits], sites: &[SegmentSites]) -> Option<()> {
+        let same = self.sites.len() == sites.len() && self.sites.iter().zip(sites).all(|(k, s)| *k == SiteShape::of(s));
         same.then(|| self.write(fits, sites))
     }
 
@@ -290,7 +314,8 @@ mod tests {
 
     /// Kept errors judge every registration as the full judging does, over a run of kink
     /// limits tighter and looser than the first (with adaptive limits): the same pairs kept, the
-    /// same badness up to the `f32` angles.
+    /// same badness up to the `f32` angles; the kept fit errors rate the fits as `badness` does,
+    /// at other kink limits and other threshold shares.
     #[test]
     fn rejudging_equals_judging_in_full() {
         // A doubly curved grid: its panels' kink errors decide at some limits and not at others.
@@ -348,6 +373,19 @@ mod tests {
                     kept += have.len();
                 }
                 per_kink.push(kept);
+            }
+            // The fits rated at other threshold shares from the same kept errors, to the bit.
+            for (kink, share) in [(1.0, 0.8), (0.3, 0.3), (2.0, 0.65)] {
+                problem.set_kink_deg(kink).unwrap();
+                let prep = first.with_share(&problem, share);
+                for (f, sf) in prep.fits.iter().enumerate() {
+                    for (ti, fit) in sf.fits.iter().enumerate() {
+                        if let Some(fit) = fit {
+                            let want = badness(&problem, f, &prep.sites[f], &fit.shape, &fit.motion, &prep.tol);
+                            assert_eq!(sf.bad[ti].to_bits(), want.to_bits(), "kink {kink}, share {share}, segment {f}, type {ti}: rated {} against {want}", sf.bad[ti]);
+                        }
+                    }
+                }
             }
             // With importance the limits come from its range, not from the threshold.
             assert!(per_kink[0] > 0 && (per_kink.iter().min() < per_kink.iter().max()) == varies, "pairs kept per kink limit: {per_kink:?}");

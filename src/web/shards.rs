@@ -158,11 +158,9 @@ impl Session {
             return Err(err(format!("no-context: the fits {id:016x} are of another model ({} segments, the problem has {})", ctx.fits.len(), problem.segments.len())));
         }
         // The same fits prepared at another share or kink threshold give these at the cost of
-        // the sites and the fits' ratings ([`Prepared::with_share`] equals a new assembly).
-        // At the same share first: there only the kink allowances differ, and the kept errors
-        // rate the fits (`rejudge::FitErrors`).
-        let same = |k: &(u64, u64, u64)| k.0 == id && k.2 == share.to_bits();
-        let prep = match self.shards.prepared.iter().find(|(k, _)| same(k)).or_else(|| self.shards.prepared.iter().find(|(k, _)| k.0 == id)) {
+        // the sites, the fits rated from their kept errors (`rejudge::FitErrors`;
+        // [`Prepared::with_share`] equals a new assembly).
+        let prep = match self.shards.prepared.iter().find(|(k, _)| k.0 == id) {
             Some((_, other)) => other.with_share(problem, share),
             None => Prepared::assemble(problem, ctx.types.clone(), ctx.fits.clone(), share),
         };
