@@ -124,7 +124,8 @@ export class SolverWorker {
   async ensureLoaded() {
     if (this.input && this.loaded !== this.input) {
       const input = this.input;
-      await this.request(input);
+      // Loaded behind the page, which has the input's geometry already.
+      await this.request({ ...input, geometry: false });
       this.loaded = input;
     }
   }

@@ -159,8 +159,10 @@ async function handle(m) {
         for (const f of m.files) session.add_file(f.name, new Uint8Array(f.bytes));
         summary = session.load_files(m.roles?.surface ?? undefined, m.roles?.layout ?? undefined);
       }
-      const geometry = session.input_geometry();
-      post({ type: 'loaded', summary: JSON.parse(summary), geometry }, buffers(geometry));
+      // The surface for the page's view; not for a worker loading behind the page (a helper,
+      // a sweep's worker, a respawn), which only solves.
+      const geometry = m.geometry === false ? null : session.input_geometry();
+      post({ type: 'loaded', summary: JSON.parse(summary), geometry }, geometry ? buffers(geometry) : []);
       // The problem, while the page starts (the first solve takes it over; its errors show there).
       try { session.prepare(); } catch { /* shown by the solve */ }
       break;
