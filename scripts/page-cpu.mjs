@@ -1,0 +1,141 @@
+// Where the CPU goes while the page opens a model, in headless Chromium (Linux: it reads the
+// browser's threads in /proc). Per fresh page load of `?example=…&workers=N`: the CPU seconds
+// from navigation to the first paneling on screen of the solver workers, V8's background
+// compiler threads, the page's main thread, the GPU process (which rasterises on the CPU here:
+// SwiftShader) and the rest, against the wall time × cores; then, once the page has settled,
+// the GPU process's CPU per frame of the shown result (five frames drawn one after another,
+// until the GPU process is idle again). Prints `# ` lines; medians over --runs loads.
+//
+//   node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]
+//
+// After `bash scripts/build.sh` (serves dist/, or $PANELING_DIST).
+import fs from 'node:fs';
+import os from 'node:os';
+import { serve, launch, waitState } from '../tests/browser/helpers.mjs';
+import { median } from './first-paneling.mjs';
+
+const HZ = 100; // USER_HZ: /proc's clock ticks per second on Linux
+
+function parse(argv) {
+  const o = { example: 'facade', workers: 2, backend: 'webgl2', runs: 3 };
+  for (let i = 0; i < argv.length; i++) {
+    const v = () => { if (i + 1 >= argv.length) throw new Error(`${argv[i]} needs a value`); return argv[++i]; };
+    switch (argv[i]) {
+      case '--example': o.example = v(); break;
+      case '--workers': o.workers = Number(v()); break;
+      case '--backend': o.backend = v(); break;
+      case '--runs': o.runs = Number(v()); break;
+      default: throw new Error(`unknown argument ${argv[i]}\nusage: node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]`);
+    }
+  }
+  if (!['webgl2', 'webgpu'].includes(o.backend)) throw new Error('--backend must be webgl2 or webgpu');
+  if (!(Number.isInteger(o.runs) && o.runs >= 1) || !(Number.isInteger(o.workers) && o.workers >= 1)) throw new Error('--runs and --workers must be whole numbers ≥ 1');
+  return o;
+}
+
+/// CPU ticks of every thread of every Chromium process, by `group/tid`.
+function threads() {
+  const out = new Map();
+  for (const pid of fs.readdirSync('/proc').filter((d) => /^\d+$/.test(d))) {
+    let cmd;
+    try { cmd = fs.readFileSync(`/proc/${pid}/cmdline`, 'utf8'); } catch { continue; }
+    if (!/chrom/i.test(cmd)) continue;
+    const type = (cmd.match(/--type=([a-z-]+)/) ?? [null, 'browser'])[1];
+    let tids;
+    try { tids = fs.readdirSync(`/proc/${pid}/task`); } catch { continue; }
+    for (const tid of tids) {
+      let stat;
+      try { stat = fs.readFileSync(`/proc/${pid}/task/${tid}/stat`, 'utf8'); } catch { continue; }
+      const name = stat.slice(stat.indexOf('(') + 1, stat.lastIndexOf(')'));
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      out.set(`${group(type, name, pid === tid)}/${tid}`, Number(f[11]) + Number(f[12]));
+    }
+  }
+  return out;
+}
+
+/// What a thread is: the solver workers, V8's background compilers, the page's main thread,
+/// the GPU process, or the rest.
+function group(type, name, main) {
+  if (type === 'renderer' && name === 'DedicatedWorker') return 'solver workers';
+  if (type === 'renderer' && name.startsWith('ThreadPool')) return 'renderer background (V8 compilers)';
+  if (type === 'renderer' && main) return 'page main thread';
+  if (type === 'gpu-process') return 'GPU process';
+  return 'other';
+}
+
+/// Seconds per group between two `threads()` snapshots.
+function spent(a, b) {
+  const by = {};
+  for (const [k, v] of b) {
+    const g = k.slice(0, k.lastIndexOf('/'));
+    by[g] = (by[g] ?? 0) + (v - (a.get(k) ?? 0)) / HZ;
+  }
+  return by;
+}
+
+const gpuSeconds = () => spent(new Map(), threads())['GPU process'] ?? 0;
+
+async function once(browser, srv, o) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  try {
+    const page = await context.newPage();
+    await page.goto('about:blank');
+    const q = new URLSearchParams({ example: o.example, fresh: '', workers: String(o.workers) });
+    if (o.backend === 'webgl2') q.set('backend', 'webgl2');
+    const a = threads();
+    await page.goto(`${srv.url}?${q}`);
+    await waitState(page, 'done,error');
+    await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
+    const b = threads();
+    const wall = (await page.evaluate(() => window.paneling.metrics().firstPaneling)) / 1000;
+    // Settle, then five frames of the result, and wait until the GPU process is idle.
+    await page.waitForTimeout(2000);
+    const g0 = gpuSeconds();
+    await page.evaluate(async () => {
+      for (let i = 0; i < 5; i++) {
+        window.paneling._view().renderNow();
+        await new Promise((r) => requestAnimationFrame(r));
+      }
+    });
+    let last = gpuSeconds();
+    for (;;) {
+      await page.waitForTimeout(250);
+      const now = gpuSeconds();
+      if (now - last < 0.01) break;
+      last = now;
+    }
+    const canvas = await page.evaluate(() => { const c = window.paneling._view().canvas; return `${c.width}×${c.height}`; });
+    return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas };
+  } finally {
+    await context.close();
+  }
+}
+
+async function main() {
+  const o = parse(process.argv.slice(2));
+  if (!fs.existsSync('/proc/self/task')) throw new Error('page-cpu reads /proc: Linux only');
+  const cores = os.availableParallelism?.() ?? os.cpus().length;
+  const srv = await serve('/app/');
+  const browser = await launch(o.backend);
+  const runs = [];
+  try {
+    for (let r = 0; r < o.runs; r++) {
+      const x = await once(browser, srv, o);
+      runs.push(x);
+      const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
+      console.log(`# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
+        Object.entries(x.cpu).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ') +
+        `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s`);
+    }
+  } finally {
+    await browser.close();
+    await srv.close();
+  }
+  const groups = [...new Set(runs.flatMap((x) => Object.keys(x.cpu)))];
+  console.log(`# medians of ${runs.length}: first paneling ${median(runs.map((x) => x.wall)).toFixed(2)} s; CPU s ` +
+    groups.map((g) => `${g} ${median(runs.map((x) => x.cpu[g] ?? 0)).toFixed(2)}`).join(', ') +
+    `; GPU process per frame ${median(runs.map((x) => x.frame)).toFixed(2)} CPU s`);
+}
+
+main().catch((e) => { console.error(e.message ?? e); process.exit(1); });
