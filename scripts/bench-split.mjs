@@ -39,6 +39,20 @@ function parse(argv) {
   return o;
 }
 
+/// `solve(options)` in `page`, timed to its result on screen: the page's 'paneling:shown', sent
+/// once the result's frame and its tables are drawn (the autosave that follows is not waited
+/// for). Returns {ms, worker (the solve in the worker), seconds (its stages), cost}.
+function timedSolve(page, options) {
+  return page.evaluate(async (o) => {
+    const t0 = performance.now();
+    let shown = null;
+    document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
+    await window.paneling.solve(o);
+    const rep = window.paneling.report();
+    return { ms: shown ?? performance.now() - t0, worker: window.paneling.metrics().solves.at(-1), seconds: rep.seconds, cost: rep.total_cost };
+  }, options);
+}
+
 /// One fresh load of `example` on `workers` workers.
 async function once(browser, srv, backend, example, workers) {
   const { page, context, log } = await openPage(browser, srv, backend, `example=${example}&fresh&workers=${workers}`);
@@ -50,16 +64,7 @@ async function once(browser, srv, backend, example, workers) {
       return { firstPaneling: m.firstPaneling, solve: m.solves[0], workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
     });
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
-    const warm = await page.evaluate(async (kink) => {
-      const t0 = performance.now();
-      // On screen: the page's 'paneling:shown', sent once the result's frame and its tables
-      // are drawn (the autosave that follows is not waited for).
-      let shown = null;
-      document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
-      await window.paneling.solve({ kink_deg: kink });
-      const m = window.paneling.metrics();
-      return { ms: shown ?? performance.now() - t0, worker: m.solves.at(-1), seconds: window.paneling.report().seconds };
-    }, first.kink * 1.5);
+    const warm = await timedSolve(page, { kink_deg: first.kink * 1.5 });
     if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
     return { ...first, warm, up: await onceUp(browser, srv, backend, example, workers) };
   } finally {
@@ -74,15 +79,9 @@ async function onceUp(browser, srv, backend, example, workers) {
   try {
     await waitState(page, 'idle');
     await page.evaluate((n) => window.paneling.loadExample(n), example);
-    const r = await page.evaluate(async () => {
-      // The load's frame (the surface alone) first: it is not the solve.
-      await new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500)));
-      const t0 = performance.now();
-      let shown = null;
-      document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
-      await window.paneling.solve({});
-      return { ms: shown ?? performance.now() - t0, worker: window.paneling.metrics().solves.at(-1), cost: window.paneling.report().total_cost };
-    });
+    // The load's frame (the surface alone) first: it is not the solve.
+    await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500))));
+    const r = await timedSolve(page, {});
     if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
     return r;
   } finally {

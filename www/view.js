@@ -35,8 +35,11 @@ export class View {
     this.onFrame = () => {};
     // A frame on a resize; not on the observer's first notice of the size already drawn
     // (each frame is a full-canvas pass: on a software renderer ~0.3 s of CPU beside the solve).
-    this.drawn = null;
-    new ResizeObserver(() => { if (this.targetSize() !== this.drawn) this.requestRender(); }).observe(canvas);
+    this.drawn = null; // [width, height] of the last frame, device pixels
+    new ResizeObserver(() => {
+      const [w, h] = this.deviceSize();
+      if (this.drawn?.[0] !== w || this.drawn?.[1] !== h) this.requestRender();
+    }).observe(canvas);
     this.bindMouse();
   }
 
@@ -44,14 +47,14 @@ export class View {
     return this.v.frames();
   }
 
-  /// The canvas size in device pixels, as `${w}x${h}`.
-  targetSize() {
+  /// The canvas's laid-out size in device pixels: [width, height].
+  deviceSize() {
     const dpr = window.devicePixelRatio || 1;
-    return `${Math.max(1, Math.round(this.canvas.clientWidth * dpr))}x${Math.max(1, Math.round(this.canvas.clientHeight * dpr))}`;
+    return [Math.max(1, Math.round(this.canvas.clientWidth * dpr)), Math.max(1, Math.round(this.canvas.clientHeight * dpr))];
   }
 
   resizeIfNeeded() {
-    const [w, h] = this.targetSize().split('x').map(Number);
+    const [w, h] = this.deviceSize();
     if (this.canvas.width !== w || this.canvas.height !== h) {
       this.canvas.width = w;
       this.canvas.height = h;
@@ -64,7 +67,7 @@ export class View {
     this.resizeIfNeeded();
     const ok = this.v.render();
     if (ok) {
-      this.drawn = `${this.canvas.width}x${this.canvas.height}`;
+      this.drawn = [this.canvas.width, this.canvas.height];
       this.onFrame(this.v.frames());
     }
     return ok;
