@@ -28,25 +28,31 @@ pub(crate) fn residual<K: Kind>(k: &K, rt: &DMat3, t: DVec3, q: DVec3, pc: DVec3
     (r, n, (qm - pc).cross(n), p)
 }
 
+/// One sample's Jacobian row over shape + motion from [`residual`]'s normal `nn`, cross
+/// product `c` and foot `p`: 6 motion columns, then `K::NP` shape columns.
+#[inline(always)]
+pub(crate) fn jacobian_row<K: Kind>(k: &K, nn: DVec3, c: DVec3, p: DVec3) -> [f64; NFIT] {
+    let mut row = [0.0; NFIT];
+    row[0] = -c.x;
+    row[1] = -c.y;
+    row[2] = -c.z;
+    row[3] = -nn.x;
+    row[4] = -nn.y;
+    row[5] = -nn.z;
+    if K::NP > 0 {
+        let g = k.solver_grad(p, nn);
+        row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
+    }
+    row
+}
+
 /// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns).
 pub(crate) fn eval_fit<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<NFIT> {
     let rt = m.rotation.transpose();
     let mut ne = Normal::<NFIT>::new();
-    let n = 6 + K::NP;
-    let mut row = [0.0; NFIT];
     for (i, &q) in s.points.iter().enumerate() {
         let (r, nn, c, p) = residual(k, &rt, m.translation, q, pc);
-        row[0] = -c.x;
-        row[1] = -c.y;
-        row[2] = -c.z;
-        row[3] = -nn.x;
-        row[4] = -nn.y;
-        row[5] = -nn.z;
-        if K::NP > 0 {
-            let g = k.solver_grad(p, nn);
-            row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
-        }
-        ne.add(&row, n, r, s.weight(i));
+        ne.add(&jacobian_row(k, nn, c, p), 6 + K::NP, r, s.weight(i));
     }
     ne
 }

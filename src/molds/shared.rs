@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use super::fit::{eval_fit, step_motion, NFIT};
+use super::fit::{eval_fit, jacobian_row, residual, step_motion, NFIT};
 use super::lm::{solve_sym, Normal, SymFactor};
 use super::register::centre_and_size;
 use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
@@ -82,11 +82,67 @@ fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) 
     (nes, cost)
 }
 
+/// One sample's residual terms from a trial's cost pass ([`trial`]), kept to build the normal
+/// equations at the trial should it be accepted.
+#[derive(Clone, Copy)]
+struct Term {
+    r: f64,
+    w: f64,
+    n: DVec3,
+    c: DVec3,
+    p: DVec3,
+}
+
+/// A trial step's cost: `None` as soon as the running sum reaches `bound` (the step is
+/// rejected whatever the other samples add: every term is ≥ 0 where `monotone`, the weights
+/// being non-negative); else the cost-only sums per segment and their total, and in `terms`
+/// every sample's residual terms in order. The total and the sums are those [`evaluate`]
+/// gives, bit for bit ([`normals`] gives its normal equations from `terms`): most trials are
+/// rejected or end the refit, and neither needs a Jacobian.
+fn trial<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3], bound: f64, monotone: bool, terms: &mut Vec<Term>) -> Option<(Vec<Normal<NFIT>>, f64)> {
+    terms.clear();
+    let mut sums = Vec::with_capacity(segs.len());
+    let mut before = 0.0;
+    for ((s, m), c) in segs.iter().zip(ms).zip(centres) {
+        let (rt, pc) = (m.rotation.transpose(), m.to_mold(*c));
+        let mut sum = Normal::<NFIT>::new();
+        for (i, &q) in s.points.iter().enumerate() {
+            let (r, n, c, p) = residual(k, &rt, m.translation, q, pc);
+            let w = s.weight(i);
+            sum.add_cost(r, w);
+            terms.push(Term { r, w, n, c, p });
+            if monotone && before + sum.cost >= bound {
+                return None;
+            }
+        }
+        before += sum.cost;
+        sums.push(sum);
+    }
+    let cost = sums.iter().map(|n| n.cost).sum();
+    Some((sums, cost))
+}
+
+/// The normal equations of [`evaluate`] from a [`trial`]'s terms (the same additions in the
+/// same order).
+fn normals<K: Kind>(k: &K, segs: &[Samples], terms: &[Term]) -> Vec<Normal<NFIT>> {
+    let mut at = 0;
+    segs.iter().map(|s| {
+        let mut ne = Normal::<NFIT>::new();
+        for t in &terms[at..at + s.points.len()] {
+            ne.add(&jacobian_row(k, t.n, t.c, t.p), 6 + K::NP, t.r, t.w);
+        }
+        at += s.points.len();
+        ne
+    }).collect()
+}
+
 fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f64, usize)>) -> (Shape, Vec<Motion>, Vec<f64>, Vec<f64>) {
     let np = K::NP;
     let centres: Vec<DVec3> = segs.iter().map(|s| centre_and_size(s).0).collect();
     let (mut k, mut ms) = (k0, motions.to_vec());
     let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
+    let monotone = segs.iter().all(|s| s.weights.is_none_or(|w| w.iter().all(|w| *w >= 0.0)));
+    let mut terms = Vec::with_capacity(segs.iter().map(|s| s.points.len()).sum());
     let mut lambda = 1e-4;
     let mut evals = 1;
     let (min_gain, max_eval) = fine.unwrap_or((if segs.len() > SMALL_GROUP { MIN_GAIN } else { SMALL_GAIN }, MAX_EVAL));
@@ -145,19 +201,24 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f
             lambda *= 4.0;
             continue;
         }
-        let (nes2, cost2) = evaluate(&k2, &ms2, segs, &centres);
-        if cost2 < cost && cost2.is_finite() {
-            let gain = cost - cost2;
-            (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
-            lambda = (lambda / 3.0).max(1e-15);
-            if gain <= min_gain * cost {
-                break;
+        match trial(&k2, &ms2, segs, &centres, cost, monotone, &mut terms) {
+            Some((sums, cost2)) if cost2 < cost && cost2.is_finite() => {
+                let gain = cost - cost2;
+                lambda = (lambda / 3.0).max(1e-15);
+                if gain <= min_gain * cost2 {
+                    // The last step: only its residuals' sums are used.
+                    (k, ms, nes) = (k2, ms2, sums);
+                    break;
+                }
+                nes = normals(&k2, segs, &terms);
+                (k, ms, cost) = (k2, ms2, cost2);
+                continue;
             }
-        } else {
-            lambda *= 4.0;
-            if lambda > 1e12 {
-                break;
-            }
+            _ => {}
+        }
+        lambda *= 4.0;
+        if lambda > 1e12 {
+            break;
         }
     }
     let rms = nes.iter().map(|n| n.rms()).collect();
@@ -200,5 +261,45 @@ mod tests {
             assert!(rms.iter().all(|r| *r < 1e-9) && max.iter().all(|r| *r < 1e-8), "{rms:?}");
         }
         assert!(refit_shared(&Shape::new(MoldType::Plane, &[]), &[], &[]).is_none());
+    }
+
+    /// A trial's cost pass and the normal equations built from its terms equal [`evaluate`]
+    /// bit for bit, and it stops early only where the full cost reaches the bound.
+    #[test]
+    fn trial_and_normals_equal_evaluate() {
+        let truth = Shape::new(MoldType::Cubic, &[0.08, -0.05, 0.01, 0.004, -0.006, 0.002]);
+        let mut rng = Lcg::new(21);
+        let patches: Vec<_> = (0..4)
+            .map(|i| {
+                let m = random_motion(&mut rng, 10.0);
+                patch(&truth, DVec3::new(i as f64, 0.5 * i as f64, 0.0), rng.range(0.0, 3.0), 1.5, 6, &m, 1e-3, &mut rng)
+            })
+            .collect();
+        let segs: Vec<Samples> = patches.iter().map(|p| p.samples()).collect();
+        let centres: Vec<DVec3> = segs.iter().map(|s| centre_and_size(s).0).collect();
+        let bits = |n: &Normal<NFIT>| {
+            let mut v: Vec<u64> = n.a.iter().flatten().chain(&n.g).map(|x| x.to_bits()).collect();
+            v.extend([n.cost, n.wsum, n.max].map(f64::to_bits));
+            v
+        };
+        let cost_bits = |n: &Normal<NFIT>| [n.cost, n.wsum, n.max].map(f64::to_bits);
+        let start = super::super::cubic::Cubic::from_params(&[0.07, -0.04, 0.0, 0.0, 0.0, 0.0]);
+        let ms: Vec<Motion> = segs.iter().map(|s| register(&start.to_shape(), s, None).unwrap().motion).collect();
+        let (nes, cost) = evaluate(&start, &ms, &segs, &centres);
+        let mut terms = Vec::new();
+        let (sums, total) = trial(&start, &ms, &segs, &centres, f64::INFINITY, true, &mut terms).unwrap();
+        assert_eq!(total.to_bits(), cost.to_bits());
+        for (a, b) in sums.iter().zip(&nes) {
+            assert_eq!(cost_bits(a), cost_bits(b));
+        }
+        for (a, b) in normals(&start, &segs, &terms).iter().zip(&nes) {
+            assert_eq!(bits(a), bits(b));
+        }
+        // A bound the cost reaches stops the pass; one above it does not (nor does any bound
+        // where the weights may be negative).
+        assert!(trial(&start, &ms, &segs, &centres, cost, true, &mut terms).is_none());
+        assert!(trial(&start, &ms, &segs, &centres, 0.5 * nes[0].cost, true, &mut terms).is_none());
+        assert!(trial(&start, &ms, &segs, &centres, cost * (1.0 + 1e-12), true, &mut terms).is_some());
+        assert!(trial(&start, &ms, &segs, &centres, 0.0, false, &mut terms).is_some());
     }
 }
