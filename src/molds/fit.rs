@@ -48,13 +48,29 @@ pub(crate) fn jacobian_row<K: Kind>(k: &K, nn: DVec3, c: DVec3, p: DVec3) -> [f6
 
 /// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns).
 pub(crate) fn eval_fit<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<NFIT> {
+    eval_fit_below(k, m, s, pc, f64::INFINITY).expect("no bound")
+}
+
+/// [`eval_fit`], or None once the cost summed so far reaches a finite `bound` (a rejected LM
+/// step: the terms still to come are ≥ 0 where the weights are, see [`monotone`]). The same
+/// additions in the same order, so a finished sum is [`eval_fit`]'s bit for bit.
+pub(crate) fn eval_fit_below<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, bound: f64) -> Option<Normal<NFIT>> {
     let rt = m.rotation.transpose();
     let mut ne = Normal::<NFIT>::new();
     for (i, &q) in s.points.iter().enumerate() {
         let (r, nn, c, p) = residual(k, &rt, m.translation, q, pc);
         ne.add(&jacobian_row(k, nn, c, p), 6 + K::NP, r, s.weight(i));
+        if ne.cost >= bound && bound < f64::INFINITY {
+            return None;
+        }
     }
-    ne
+    Some(ne)
+}
+
+/// Whether every weight of `s` is ≥ 0, so that a cost summed part way never exceeds the whole
+/// sum and an evaluation may stop at a bound ([`super::lm::minimize`]).
+pub(crate) fn monotone(s: &Samples) -> bool {
+    s.weights.is_none_or(|w| w.iter().all(|w| *w >= 0.0))
 }
 
 /// Cost only (no Jacobian): `(Σ w r², Σ w, max |r|)` as a `Normal` with empty matrices.
@@ -89,11 +105,12 @@ pub(crate) fn lm_fit<K: Kind>(
     stall: f64,
 ) -> (K, Motion, Normal<NFIT>) {
     let cfg = Config { max_eval, tol_abs: 1e-13 * l, tol_rel: 1e-6, lambda0: 1e-4, give_up: None, stall };
+    let stop = monotone(s);
     let ((k, m), ne) = minimize(
         (k, m),
         6 + K::NP,
         &cfg,
-        |(k, m)| eval_fit(k, m, s, m.to_mold(centre)),
+        |(k, m), bound| eval_fit_below(k, m, s, m.to_mold(centre), if stop { bound } else { f64::INFINITY }),
         |(k, m), dx| {
             let k2 = k.stepped(&dx[6..6 + K::NP]);
             let m2 = step_motion(m, dx, centre);

@@ -189,18 +189,21 @@ pub(crate) struct Config {
     pub stall: f64,
 }
 
-/// Levenberg–Marquardt: `eval` linearises at a state (normal equations + cost), `apply` adds a
-/// step (None if the result is invalid). Returns the best state and its evaluation.
+/// Levenberg–Marquardt: `eval(x, bound)` linearises at a state (normal equations + cost), and
+/// may give None instead once the cost it sums reaches `bound` (the step to `x` is rejected
+/// then, whatever the rest of the sum; the first state is evaluated with an infinite bound);
+/// `apply` adds a step (None if the result is invalid). Returns the best state and its
+/// evaluation.
 pub(crate) fn minimize<S: Copy, const M: usize>(
     x0: S,
     n: usize,
     cfg: &Config,
-    mut eval: impl FnMut(&S) -> Normal<M>,
+    mut eval: impl FnMut(&S, f64) -> Option<Normal<M>>,
     mut apply: impl FnMut(&S, &[f64; M]) -> Option<S>,
     blocked: impl Fn(&S, &[f64; M]) -> Option<usize>,
 ) -> (S, Normal<M>) {
     let mut x = x0;
-    let mut cur = eval(&x);
+    let mut cur = eval(&x, f64::INFINITY).expect("an evaluation stops only at a finite bound");
     let mut lambda = cfg.lambda0;
     let mut nu = 2.0;
     let mut evals = 1;
@@ -259,7 +262,7 @@ pub(crate) fn minimize<S: Copy, const M: usize>(
             xn = apply(&x, &dx);
         }
         let pred_gain = gain(&cur, &dx);
-        let next = xn.map(|xn| (xn, eval(&xn)));
+        let next = xn.and_then(|xn| Some((xn, eval(&xn, cur.cost)?)));
         evals += 1;
         match next {
             Some((xn, new)) if new.cost < cur.cost && new.cost.is_finite() => {
@@ -311,11 +314,11 @@ mod tests {
     /// A bound: min (p − 2)² subject to p ≤ 1, with the active set.
     #[test]
     fn respects_an_active_bound() {
-        let eval = |p: &[f64; 1]| {
+        let eval = |p: &[f64; 1], _: f64| {
             let mut ne = Normal::<1>::new();
             ne.add(&[1.0], 1, p[0] - 2.0, 1.0);
             ne.add(&[1.0], 1, 0.5 * (p[0] - 2.0), 1.0);
-            ne
+            Some(ne)
         };
         let cfg = Config { max_eval: 20, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None, stall: 0.0 };
         let (p, _) = minimize([0.0], 1, &cfg, eval, |p, d| Some([(p[0] + d[0]).min(1.0)]), |p, d| (p[0] >= 1.0 && d[0] > 0.0).then_some(0));
@@ -327,14 +330,14 @@ mod tests {
     fn minimizes_a_small_problem() {
         let ts: Vec<f64> = (0..20).map(|i| i as f64 * 0.1).collect();
         let truth = [2.0, -0.7];
-        let eval = |p: &[f64; 2]| {
+        let eval = |p: &[f64; 2], _: f64| {
             let mut ne = Normal::<2>::new();
             for &t in &ts {
                 let e = (p[1] * t).exp();
                 let r = p[0] * e - truth[0] * (truth[1] * t).exp();
                 ne.add(&[e, p[0] * t * e], 2, r, 1.0);
             }
-            ne
+            Some(ne)
         };
         let cfg = Config { max_eval: 50, tol_abs: 1e-14, tol_rel: 1e-10, lambda0: 1e-3, give_up: None, stall: 0.0 };
         let (p, ne) = minimize([1.0, 0.0], 2, &cfg, eval, |p, d| Some([p[0] + d[0], p[1] + d[1]]), |_, _| None);

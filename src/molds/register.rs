@@ -8,7 +8,7 @@
 
 use glam::DVec3;
 
-use super::fit::{eval_cost, residual, step_motion};
+use super::fit::{eval_cost, monotone, residual, step_motion};
 use super::frame::{analyze, LocalFrame};
 use super::lm::{minimize, Config, Normal};
 use super::{Fit, Kind, Motion, Samples, Shape};
@@ -16,15 +16,19 @@ use super::{Fit, Kind, Motion, Samples, Shape};
 /// Most cost passes one registration spends from a start.
 const MAX_EVAL: usize = 40;
 
-/// Normal equations over the 6 motion unknowns.
-pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<6> {
+/// Normal equations over the 6 motion unknowns, or None once the cost summed so far reaches
+/// `bound` (as [`super::fit::eval_fit_below`]).
+pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, bound: f64) -> Option<Normal<6>> {
     let rt = m.rotation.transpose();
     let mut ne = Normal::<6>::new();
     for (i, &q) in s.points.iter().enumerate() {
         let (r, n, c, _) = residual(k, &rt, m.translation, q, pc);
         ne.add(&[-c.x, -c.y, -c.z, -n.x, -n.y, -n.z], 6, r, s.weight(i));
+        if ne.cost >= bound && bound < f64::INFINITY {
+            return None;
+        }
     }
-    ne
+    Some(ne)
 }
 
 /// Evaluations after which a bounded registration ([`register_within_from`]) whose RMS is still
@@ -50,7 +54,8 @@ pub(crate) fn lm_motion<K: Kind>(
     give_up: Option<(usize, f64)>,
 ) -> (Motion, Normal<6>) {
     let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5, give_up, stall: STALL };
-    minimize(m, 6, &cfg, |m| eval_motion(k, m, s, m.to_mold(centre)), |m, dx| {
+    let stop = monotone(s);
+    minimize(m, 6, &cfg, |m, bound| eval_motion(k, m, s, m.to_mold(centre), if stop { bound } else { f64::INFINITY }), |m, dx| {
         let m2 = step_motion(m, dx, centre);
         k.admissible(&m2, s).then_some(m2)
     }, |_, _| None)
@@ -234,6 +239,29 @@ mod tests {
             assert!(f.rms > 0.7e-3 && f.rms < 1.3e-3, "{kind:?}: {}", f.rms);
             let g = register(&shape, &p.samples(), None).unwrap();
             assert!((g.rms - f.rms).abs() < 1e-6, "{kind:?}: cold {} warm {}", g.rms, f.rms);
+        }
+    }
+
+    /// A bounded evaluation that finishes equals the unbounded one bit for bit; it stops where
+    /// the cost reaches a finite bound, and never without one.
+    #[test]
+    fn bounded_evaluations_stop_only_at_the_bound() {
+        let bits = |n: &Normal<6>| n.a.iter().flatten().chain(&n.g).chain(&[n.cost, n.wsum, n.max]).map(|x| x.to_bits()).collect::<Vec<_>>();
+        for kind in ANALYTIC {
+            let (shape, truth, p) = case(kind, 6300 + kind as u64, 1e-3);
+            let s = p.samples();
+            let m = Motion::new(truth.rotation, truth.translation + DVec3::new(0.01, -0.02, 0.03));
+            with_kind!(shape.kind, K => {
+                let k = K::from_params(&shape.params);
+                let pc = m.to_mold(centre_and_size(&s).0);
+                let full = eval_motion(&k, &m, &s, pc, f64::INFINITY).unwrap();
+                assert_eq!(bits(&eval_motion(&k, &m, &s, pc, full.cost * (1.0 + 1e-9)).unwrap()), bits(&full), "{kind:?}");
+                assert!(eval_motion(&k, &m, &s, pc, full.cost).is_none(), "{kind:?}");
+                assert!(eval_motion(&k, &m, &s, pc, 0.0).is_none(), "{kind:?}");
+                let fit = super::super::fit::eval_fit(&k, &m, &s, pc);
+                assert!(super::super::fit::eval_fit_below(&k, &m, &s, pc, fit.cost).is_none(), "{kind:?}");
+                assert_eq!(super::super::fit::eval_fit_below(&k, &m, &s, pc, 2.0 * fit.cost).unwrap().cost.to_bits(), fit.cost.to_bits());
+            }, custom => unreachable!());
         }
     }
 

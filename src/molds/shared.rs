@@ -141,7 +141,7 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f
     let centres: Vec<DVec3> = segs.iter().map(|s| centre_and_size(s).0).collect();
     let (mut k, mut ms) = (k0, motions.to_vec());
     let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
-    let monotone = segs.iter().all(|s| s.weights.is_none_or(|w| w.iter().all(|w| *w >= 0.0)));
+    let monotone = segs.iter().all(super::fit::monotone);
     let mut terms = Vec::with_capacity(segs.iter().map(|s| s.points.len()).sum());
     let mut lambda = 1e-4;
     let mut evals = 1;
