@@ -28,39 +28,33 @@ pub(crate) fn residual<K: Kind>(k: &K, rt: &DMat3, t: DVec3, q: DVec3, pc: DVec3
     (r, n, (qm - pc).cross(n), p)
 }
 
-/// One sample's Jacobian row over shape + motion from [`residual`]'s normal `nn`, cross
-/// product `c` and foot `p`: 6 motion columns, then `K::NP` shape columns.
-#[inline(always)]
-pub(crate) fn jacobian_row<K: Kind>(k: &K, nn: DVec3, c: DVec3, p: DVec3) -> [f64; NFIT] {
-    let mut row = [0.0; NFIT];
-    row[0] = -c.x;
-    row[1] = -c.y;
-    row[2] = -c.z;
-    row[3] = -nn.x;
-    row[4] = -nn.y;
-    row[5] = -nn.z;
-    if K::NP > 0 {
-        let g = k.solver_grad(p, nn);
-        row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
-    }
-    row
-}
-
 /// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns).
 pub(crate) fn eval_fit<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<NFIT> {
-    eval_fit_below(k, m, s, pc, f64::INFINITY).expect("no bound")
+    eval_fit_below(k, m, s, pc, 0.0, f64::INFINITY).expect("no bound")
 }
 
-/// [`eval_fit`], or None once the cost summed so far reaches a finite `bound` (a rejected LM
-/// step: the terms still to come are ≥ 0 where the weights are, see [`monotone`]). The same
-/// additions in the same order, so a finished sum is [`eval_fit`]'s bit for bit.
-pub(crate) fn eval_fit_below<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, bound: f64) -> Option<Normal<NFIT>> {
+/// [`eval_fit`], or None once `before` plus the cost summed so far reaches a finite `bound` (a
+/// rejected LM step: the terms still to come are ≥ 0 where the weights are, see [`monotone`]).
+/// The same additions in the same order, so a finished sum is [`eval_fit`]'s bit for bit.
+pub(crate) fn eval_fit_below<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, before: f64, bound: f64) -> Option<Normal<NFIT>> {
     let rt = m.rotation.transpose();
     let mut ne = Normal::<NFIT>::new();
+    let n = 6 + K::NP;
+    let mut row = [0.0; NFIT];
     for (i, &q) in s.points.iter().enumerate() {
         let (r, nn, c, p) = residual(k, &rt, m.translation, q, pc);
-        ne.add(&jacobian_row(k, nn, c, p), 6 + K::NP, r, s.weight(i));
-        if ne.cost >= bound && bound < f64::INFINITY {
+        row[0] = -c.x;
+        row[1] = -c.y;
+        row[2] = -c.z;
+        row[3] = -nn.x;
+        row[4] = -nn.y;
+        row[5] = -nn.z;
+        if K::NP > 0 {
+            let g = k.solver_grad(p, nn);
+            row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
+        }
+        ne.add(&row, n, r, s.weight(i));
+        if before + ne.cost >= bound && bound < f64::INFINITY {
             return None;
         }
     }
@@ -110,7 +104,7 @@ pub(crate) fn lm_fit<K: Kind>(
         (k, m),
         6 + K::NP,
         &cfg,
-        |(k, m), bound| eval_fit_below(k, m, s, m.to_mold(centre), if stop { bound } else { f64::INFINITY }),
+        |(k, m), bound| eval_fit_below(k, m, s, m.to_mold(centre), 0.0, if stop { bound } else { f64::INFINITY }),
         |(k, m), dx| {
             let k2 = k.stepped(&dx[6..6 + K::NP]);
             let m2 = step_motion(m, dx, centre);

@@ -259,8 +259,8 @@ mod tests {
                 assert!(eval_motion(&k, &m, &s, pc, full.cost).is_none(), "{kind:?}");
                 assert!(eval_motion(&k, &m, &s, pc, 0.0).is_none(), "{kind:?}");
                 let fit = super::super::fit::eval_fit(&k, &m, &s, pc);
-                assert!(super::super::fit::eval_fit_below(&k, &m, &s, pc, fit.cost).is_none(), "{kind:?}");
-                assert_eq!(super::super::fit::eval_fit_below(&k, &m, &s, pc, 2.0 * fit.cost).unwrap().cost.to_bits(), fit.cost.to_bits());
+                assert!(super::super::fit::eval_fit_below(&k, &m, &s, pc, 0.0, fit.cost).is_none(), "{kind:?}");
+                assert_eq!(super::super::fit::eval_fit_below(&k, &m, &s, pc, 0.0, 2.0 * fit.cost).unwrap().cost.to_bits(), fit.cost.to_bits());
             }, custom => unreachable!());
         }
     }

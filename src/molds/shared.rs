@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use super::fit::{eval_fit, jacobian_row, residual, step_motion, NFIT};
+use super::fit::{eval_fit, eval_fit_below, step_motion, NFIT};
 use super::lm::{solve_sym, Normal, SymFactor};
 use super::register::centre_and_size;
 use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
@@ -82,58 +82,21 @@ fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) 
     (nes, cost)
 }
 
-/// One sample's residual terms from a trial's cost pass ([`trial`]), kept to build the normal
-/// equations at the trial should it be accepted.
-#[derive(Clone, Copy)]
-struct Term {
-    r: f64,
-    w: f64,
-    n: DVec3,
-    c: DVec3,
-    p: DVec3,
-}
-
-/// A trial step's cost: `None` as soon as the running sum reaches `bound` (the step is
-/// rejected whatever the other samples add: every term is ≥ 0 where `monotone`, the weights
-/// being non-negative); else the cost-only sums per segment and their total, and in `terms`
-/// every sample's residual terms in order. The total and the sums are those [`evaluate`]
-/// gives, bit for bit ([`normals`] gives its normal equations from `terms`): most trials are
-/// rejected or end the refit, and neither needs a Jacobian.
-fn trial<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3], bound: f64, monotone: bool, terms: &mut Vec<Term>) -> Option<(Vec<Normal<NFIT>>, f64)> {
-    terms.clear();
-    let mut sums = Vec::with_capacity(segs.len());
+/// [`evaluate`] at a trial step, or None as soon as the running cost reaches `bound` (the step
+/// is rejected whatever the other samples add: every term is ≥ 0 where `monotone`, the weights
+/// being non-negative). A finished pass is [`evaluate`]'s, bit for bit: the same additions in
+/// the same order.
+fn evaluate_below<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3], bound: f64, monotone: bool) -> Option<(Vec<Normal<NFIT>>, f64)> {
+    let bound = if monotone { bound } else { f64::INFINITY };
+    let mut nes = Vec::with_capacity(segs.len());
     let mut before = 0.0;
     for ((s, m), c) in segs.iter().zip(ms).zip(centres) {
-        let (rt, pc) = (m.rotation.transpose(), m.to_mold(*c));
-        let mut sum = Normal::<NFIT>::new();
-        for (i, &q) in s.points.iter().enumerate() {
-            let (r, n, c, p) = residual(k, &rt, m.translation, q, pc);
-            let w = s.weight(i);
-            sum.add_cost(r, w);
-            terms.push(Term { r, w, n, c, p });
-            if monotone && before + sum.cost >= bound {
-                return None;
-            }
-        }
-        before += sum.cost;
-        sums.push(sum);
+        let ne = eval_fit_below(k, m, s, m.to_mold(*c), before, bound)?;
+        before += ne.cost;
+        nes.push(ne);
     }
-    let cost = sums.iter().map(|n| n.cost).sum();
-    Some((sums, cost))
-}
-
-/// The normal equations of [`evaluate`] from a [`trial`]'s terms (the same additions in the
-/// same order).
-fn normals<K: Kind>(k: &K, segs: &[Samples], terms: &[Term]) -> Vec<Normal<NFIT>> {
-    let mut at = 0;
-    segs.iter().map(|s| {
-        let mut ne = Normal::<NFIT>::new();
-        for t in &terms[at..at + s.points.len()] {
-            ne.add(&jacobian_row(k, t.n, t.c, t.p), 6 + K::NP, t.r, t.w);
-        }
-        at += s.points.len();
-        ne
-    }).collect()
+    let cost = nes.iter().map(|n| n.cost).sum();
+    Some((nes, cost))
 }
 
 fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f64, usize)>) -> (Shape, Vec<Motion>, Vec<f64>, Vec<f64>) {
@@ -142,7 +105,6 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f
     let (mut k, mut ms) = (k0, motions.to_vec());
     let (mut nes, mut cost) = evaluate(&k, &ms, segs, &centres);
     let monotone = segs.iter().all(super::fit::monotone);
-    let mut terms = Vec::with_capacity(segs.iter().map(|s| s.points.len()).sum());
     let mut lambda = 1e-4;
     let mut evals = 1;
     let (min_gain, max_eval) = fine.unwrap_or((if segs.len() > SMALL_GROUP { MIN_GAIN } else { SMALL_GAIN }, MAX_EVAL));
@@ -201,20 +163,16 @@ fn refit_k<K: Kind>(k0: K, segs: &[Samples], motions: &[Motion], fine: Option<(f
             lambda *= 4.0;
             continue;
         }
-        match trial(&k2, &ms2, segs, &centres, cost, monotone, &mut terms) {
-            Some((sums, cost2)) if cost2 < cost && cost2.is_finite() => {
+        if let Some((nes2, cost2)) = evaluate_below(&k2, &ms2, segs, &centres, cost, monotone) {
+            if cost2 < cost && cost2.is_finite() {
                 let gain = cost - cost2;
+                (k, ms, nes, cost) = (k2, ms2, nes2, cost2);
                 lambda = (lambda / 3.0).max(1e-15);
-                if gain <= min_gain * cost2 {
-                    // The last step: only its residuals' sums are used.
-                    (k, ms, nes) = (k2, ms2, sums);
+                if gain <= min_gain * cost {
                     break;
                 }
-                nes = normals(&k2, segs, &terms);
-                (k, ms, cost) = (k2, ms2, cost2);
                 continue;
             }
-            _ => {}
         }
         lambda *= 4.0;
         if lambda > 1e12 {
@@ -263,10 +221,10 @@ mod tests {
         assert!(refit_shared(&Shape::new(MoldType::Plane, &[]), &[], &[]).is_none());
     }
 
-    /// A trial's cost pass and the normal equations built from its terms equal [`evaluate`]
-    /// bit for bit, and it stops early only where the full cost reaches the bound.
+    /// A trial's bounded pass equals [`evaluate`] bit for bit, and it stops early only where
+    /// the full cost reaches the bound.
     #[test]
-    fn trial_and_normals_equal_evaluate() {
+    fn bounded_evaluation_equals_evaluate() {
         let truth = Shape::new(MoldType::Cubic, &[0.08, -0.05, 0.01, 0.004, -0.006, 0.002]);
         let mut rng = Lcg::new(21);
         let patches: Vec<_> = (0..4)
@@ -282,24 +240,19 @@ mod tests {
             v.extend([n.cost, n.wsum, n.max].map(f64::to_bits));
             v
         };
-        let cost_bits = |n: &Normal<NFIT>| [n.cost, n.wsum, n.max].map(f64::to_bits);
         let start = super::super::cubic::Cubic::from_params(&[0.07, -0.04, 0.0, 0.0, 0.0, 0.0]);
         let ms: Vec<Motion> = segs.iter().map(|s| register(&start.to_shape(), s, None).unwrap().motion).collect();
         let (nes, cost) = evaluate(&start, &ms, &segs, &centres);
-        let mut terms = Vec::new();
-        let (sums, total) = trial(&start, &ms, &segs, &centres, f64::INFINITY, true, &mut terms).unwrap();
+        let (below, total) = evaluate_below(&start, &ms, &segs, &centres, f64::INFINITY, true).unwrap();
         assert_eq!(total.to_bits(), cost.to_bits());
-        for (a, b) in sums.iter().zip(&nes) {
-            assert_eq!(cost_bits(a), cost_bits(b));
-        }
-        for (a, b) in normals(&start, &segs, &terms).iter().zip(&nes) {
+        for (a, b) in below.iter().zip(&nes) {
             assert_eq!(bits(a), bits(b));
         }
-        // A bound the cost reaches stops the pass; one above it does not (nor does any bound
-        // where the weights may be negative).
-        assert!(trial(&start, &ms, &segs, &centres, cost, true, &mut terms).is_none());
-        assert!(trial(&start, &ms, &segs, &centres, 0.5 * nes[0].cost, true, &mut terms).is_none());
-        assert!(trial(&start, &ms, &segs, &centres, cost * (1.0 + 1e-12), true, &mut terms).is_some());
-        assert!(trial(&start, &ms, &segs, &centres, 0.0, false, &mut terms).is_some());
+        // A bound the cost reaches stops the pass, within the first segment too; one above it
+        // does not, nor does any bound where the weights may be negative.
+        assert!(evaluate_below(&start, &ms, &segs, &centres, cost, true).is_none());
+        assert!(evaluate_below(&start, &ms, &segs, &centres, 0.5 * nes[0].cost, true).is_none());
+        assert!(evaluate_below(&start, &ms, &segs, &centres, cost * (1.0 + 1e-12), true).is_some());
+        assert!(evaluate_below(&start, &ms, &segs, &centres, 0.0, false).is_some());
     }
 }
