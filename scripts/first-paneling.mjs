@@ -31,14 +31,16 @@ export async function measureFirstPaneling({ browser, srv, backend, runs = 5, ex
     try {
       await waitState(page, 'done,error');
       await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
-      const m = await page.evaluate(() => ({ ...window.paneling.metrics(), frames: window.paneling.renderer().frames }));
+      const m = await page.evaluate(() => window.paneling.metrics());
       const px = await canvasStats(page);
       if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${backend} load ${i + 1}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
       if (log.errors.length) throw new Error(`${backend} load ${i + 1}: page errors: ${log.errors.join('; ')}`);
       times.push(m.firstPaneling);
       solves.push(m.solves[0]);
       boots.push(m.boot ?? null);
-      frames.push(m.frames);
+      // Counted as the first paneling is drawn: a frame after it (a resize, say) is not the
+      // opening's.
+      frames.push(m.firstPanelingFrames);
     } finally {
       await context.close();
     }

@@ -43,8 +43,8 @@ const app = {
   viewStarted: null,   // settles once the renderer has started (or failed to): boot()'s startView()
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
-  // first frame drawn with a result.
-  metrics: { firstPaneling: null, firstResultAt: null, solves: [], after: [], frontiers: [], boot: { main: performance.now() } },
+  // first frame drawn with a result, and firstPanelingFrames: the frames drawn by then.
+  metrics: { firstPaneling: null, firstPanelingFrames: null, firstResultAt: null, solves: [], after: [], frontiers: [], boot: { main: performance.now() } },
 };
 app.known = new Known(app.presets);
 

@@ -29,8 +29,12 @@ export async function startRenderer({ app, $, ui, early, forceWebgl2, mark, appl
       view.setSelected(id);
       ui.renderPanelInfo($('panel-info'), app.report, id);
     };
-    view.onFrame = () => {
-      if (app.report && app.metrics.firstPaneling == null) { app.metrics.firstPaneling = performance.now(); firstFrameDrawn(); }
+    view.onFrame = (frames) => {
+      if (app.report && app.metrics.firstPaneling == null) {
+        app.metrics.firstPaneling = performance.now();
+        app.metrics.firstPanelingFrames = frames;
+        firstFrameDrawn();
+      }
     };
     app.view = view;
     mark('view');
