@@ -68,8 +68,11 @@ for (const backend of BACKENDS) {
         await page.keyboard.press('ArrowRight');
         await shows(points[i]);
         assert.equal(await page.$eval('#present-slider', (s) => Number(s.value)), i);
+        // The panel's total follows its point label (it is written once the frame is shown).
+        const want = String(Number(points[i].total_cost.toFixed(1))).replace(/\.0$/, '');
+        await page.waitForFunction((w) => document.querySelector('#present-panel .p-total')?.textContent.replace(/[^\d.]/g, '') === w, want, { timeout: 10000 }).catch(() => {});
         const total = await page.$eval('#present-panel .p-total', (e) => e.textContent);
-        assert.equal(total.replace(/[^\d.]/g, ''), String(Number(points[i].total_cost.toFixed(1))).replace(/\.0$/, ''), total);
+        assert.equal(total.replace(/[^\d.]/g, ''), want, total);
       }
       await page.keyboard.press('ArrowLeft');
       await shows(points[points.length - 2]);
