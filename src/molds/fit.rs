@@ -28,14 +28,16 @@ pub(crate) fn residual<K: Kind>(k: &K, rt: &DMat3, t: DVec3, q: DVec3, pc: DVec3
     (r, n, (qm - pc).cross(n), p)
 }
 
-/// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns).
+/// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns): the
+/// unbounded [`eval_fit_below`], the tests' reference.
+#[cfg(test)]
 pub(crate) fn eval_fit<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3) -> Normal<NFIT> {
     eval_fit_below(k, m, s, pc, 0.0, f64::INFINITY).expect("no bound")
 }
 
-/// [`eval_fit`], or None once `before` plus the cost summed so far reaches a finite `bound` (a
-/// rejected LM step: the terms still to come are ≥ 0 where the weights are, see [`monotone`]).
-/// The same additions in the same order, so a finished sum is [`eval_fit`]'s bit for bit.
+/// Normal equations over shape + motion (6 motion columns, then `K::NP` shape columns), or None
+/// once `before` plus the cost summed so far reaches a finite `bound` ([`reached`]: a rejected
+/// LM step). A finished sum does not depend on the bound: the same additions in the same order.
 pub(crate) fn eval_fit_below<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, before: f64, bound: f64) -> Option<Normal<NFIT>> {
     let rt = m.rotation.transpose();
     let mut ne = Normal::<NFIT>::new();
@@ -54,11 +56,25 @@ pub(crate) fn eval_fit_below<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3,
             row[6..6 + K::NP].copy_from_slice(&g[..K::NP]);
         }
         ne.add(&row, n, r, s.weight(i));
-        if before + ne.cost >= bound && bound < f64::INFINITY {
+        if reached(before + ne.cost, bound) {
             return None;
         }
     }
     Some(ne)
+}
+
+/// Whether a cost summed part way (`partial`) has reached a finite `bound`: then the whole sum
+/// does too (every term still to come is ≥ 0, see [`monotone`]; rounding is monotone), and the
+/// LM step it rates is rejected. An infinite bound is never reached, an infinite cost included.
+#[inline(always)]
+pub(crate) fn reached(partial: f64, bound: f64) -> bool {
+    partial >= bound && bound < f64::INFINITY
+}
+
+/// `bound` where the samples' weights let an evaluation stop at it ([`monotone`]), else none.
+#[inline]
+pub(crate) fn bound_if(monotone: bool, bound: f64) -> f64 {
+    if monotone { bound } else { f64::INFINITY }
 }
 
 /// Whether every weight of `s` is ≥ 0, so that a cost summed part way never exceeds the whole
@@ -104,7 +120,7 @@ pub(crate) fn lm_fit<K: Kind>(
         (k, m),
         6 + K::NP,
         &cfg,
-        |(k, m), bound| eval_fit_below(k, m, s, m.to_mold(centre), 0.0, if stop { bound } else { f64::INFINITY }),
+        |(k, m), bound| eval_fit_below(k, m, s, m.to_mold(centre), 0.0, bound_if(stop, bound)),
         |(k, m), dx| {
             let k2 = k.stepped(&dx[6..6 + K::NP]);
             let m2 = step_motion(m, dx, centre);

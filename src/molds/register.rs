@@ -8,7 +8,7 @@
 
 use glam::DVec3;
 
-use super::fit::{eval_cost, monotone, residual, step_motion};
+use super::fit::{bound_if, eval_cost, monotone, reached, residual, step_motion};
 use super::frame::{analyze, LocalFrame};
 use super::lm::{minimize, Config, Normal};
 use super::{Fit, Kind, Motion, Samples, Shape};
@@ -24,7 +24,7 @@ pub(crate) fn eval_motion<K: Kind>(k: &K, m: &Motion, s: &Samples, pc: DVec3, bo
     for (i, &q) in s.points.iter().enumerate() {
         let (r, n, c, _) = residual(k, &rt, m.translation, q, pc);
         ne.add(&[-c.x, -c.y, -c.z, -n.x, -n.y, -n.z], 6, r, s.weight(i));
-        if ne.cost >= bound && bound < f64::INFINITY {
+        if reached(ne.cost, bound) {
             return None;
         }
     }
@@ -55,7 +55,7 @@ pub(crate) fn lm_motion<K: Kind>(
 ) -> (Motion, Normal<6>) {
     let cfg = Config { max_eval, tol_abs: 1e-12 * l, tol_rel: 1e-4, lambda0: 1e-5, give_up, stall: STALL };
     let stop = monotone(s);
-    minimize(m, 6, &cfg, |m, bound| eval_motion(k, m, s, m.to_mold(centre), if stop { bound } else { f64::INFINITY }), |m, dx| {
+    minimize(m, 6, &cfg, |m, bound| eval_motion(k, m, s, m.to_mold(centre), bound_if(stop, bound)), |m, dx| {
         let m2 = step_motion(m, dx, centre);
         k.admissible(&m2, s).then_some(m2)
     }, |_, _| None)

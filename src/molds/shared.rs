@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use super::fit::{eval_fit, eval_fit_below, step_motion, NFIT};
+use super::fit::{bound_if, eval_fit_below, step_motion, NFIT};
 use super::lm::{solve_sym, Normal, SymFactor};
 use super::register::centre_and_size;
 use super::{Kind, Motion, Samples, Shape, MAX_PARAMS};
@@ -75,19 +75,17 @@ fn refit_until(
     with_kind!(shape.kind, K => Some(refit_k(K::from_params(&shape.params), segs, motions, stop)), custom => None)
 }
 
+/// Every segment's normal equations at `(k, ms)` and their total cost.
 fn evaluate<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3]) -> (Vec<Normal<NFIT>>, f64) {
-    let nes: Vec<Normal<NFIT>> =
-        segs.iter().zip(ms).zip(centres).map(|((s, m), c)| eval_fit(k, m, s, m.to_mold(*c))).collect();
-    let cost = nes.iter().map(|n| n.cost).sum();
-    (nes, cost)
+    evaluate_below(k, ms, segs, centres, f64::INFINITY, false).expect("no bound")
 }
 
 /// [`evaluate`] at a trial step, or None as soon as the running cost reaches `bound` (the step
 /// is rejected whatever the other samples add: every term is ≥ 0 where `monotone`, the weights
-/// being non-negative). A finished pass is [`evaluate`]'s, bit for bit: the same additions in
-/// the same order.
+/// being non-negative). A finished pass is the same additions in the same order as an unbounded
+/// one, bit for bit.
 fn evaluate_below<K: Kind>(k: &K, ms: &[Motion], segs: &[Samples], centres: &[DVec3], bound: f64, monotone: bool) -> Option<(Vec<Normal<NFIT>>, f64)> {
-    let bound = if monotone { bound } else { f64::INFINITY };
+    let bound = bound_if(monotone, bound);
     let mut nes = Vec::with_capacity(segs.len());
     let mut before = 0.0;
     for ((s, m), c) in segs.iter().zip(ms).zip(centres) {
@@ -221,8 +219,8 @@ mod tests {
         assert!(refit_shared(&Shape::new(MoldType::Plane, &[]), &[], &[]).is_none());
     }
 
-    /// A trial's bounded pass equals [`evaluate`] bit for bit, and it stops early only where
-    /// the full cost reaches the bound.
+    /// A trial's bounded pass equals every segment's [`eval_fit`] and their sum bit for bit,
+    /// and it stops early only where the full cost reaches the bound.
     #[test]
     fn bounded_evaluation_equals_evaluate() {
         let truth = Shape::new(MoldType::Cubic, &[0.08, -0.05, 0.01, 0.004, -0.006, 0.002]);
@@ -242,7 +240,9 @@ mod tests {
         };
         let start = super::super::cubic::Cubic::from_params(&[0.07, -0.04, 0.0, 0.0, 0.0, 0.0]);
         let ms: Vec<Motion> = segs.iter().map(|s| register(&start.to_shape(), s, None).unwrap().motion).collect();
-        let (nes, cost) = evaluate(&start, &ms, &segs, &centres);
+        let nes: Vec<Normal<NFIT>> = segs.iter().zip(&ms).zip(&centres).map(|((s, m), c)| super::super::fit::eval_fit(&start, m, s, m.to_mold(*c))).collect();
+        let cost: f64 = nes.iter().map(|n| n.cost).sum();
+        assert_eq!(evaluate(&start, &ms, &segs, &centres).1.to_bits(), cost.to_bits());
         let (below, total) = evaluate_below(&start, &ms, &segs, &centres, f64::INFINITY, true).unwrap();
         assert_eq!(total.to_bits(), cost.to_bits());
         for (a, b) in below.iter().zip(&nes) {
