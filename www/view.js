@@ -29,6 +29,7 @@ export class View {
     this.raf = 0;
     this.report = null;
     this.geometry = null;
+    this.surface = null; // the reference surface's arrays as uploaded (setSurface)
     this.mode = 'type';
     this.material = 'auto';
     this.onPick = () => {};
@@ -73,8 +74,11 @@ export class View {
     return ok;
   }
 
+  /// Asks for a frame at the next animation frame. None while nothing is loaded: an empty
+  /// frame is the background alone, which #view's CSS gradient already shows, so a page that
+  /// starts its renderer before its model arrives draws nothing until the surface is set.
   requestRender() {
-    if (this.raf) return;
+    if (this.raf || !(this.surface || this.report)) return;
     this.raf = requestAnimationFrame(() => {
       this.raf = 0;
       this.renderNow();

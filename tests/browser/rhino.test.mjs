@@ -66,7 +66,8 @@ for (const backend of BACKENDS) {
       assert.equal(rep.units, 'mm');
       assert.deepEqual(rep.molds.map((m) => m.type), ['cylinder']);
       assert.ok(Math.abs(rep.molds[0].params.radius - 5000) < 0.5, `radius ${rep.molds[0].params.radius}`);
-      await page.waitForFunction(() => window.paneling.renderer().frames > 2);
+      // Drawn: the result's frame comes before its tables, and firstResultAt after them.
+      await page.waitForFunction(() => window.paneling.metrics().firstResultAt != null);
       const green = await greenShare(page, `${ARTIFACTS}/rhino-${backend}.png`);
       assert.ok(green > 0.02, `cylinder panels drawn in green: ${green} of the pixels`);
 
