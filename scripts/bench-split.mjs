@@ -8,7 +8,10 @@
 // loaded and solved once the page is up: the solve in the worker and on screen, without the
 // page's own start beside it (its renderer, shader compiles and first frames share the cores
 // with an opening solve). Prints every run and the medians as `# ` lines, and the ratio of each
-// worker count's median solve to the first count's.
+// worker count's median solve to the first count's; and per solve the seconds of its map stages
+// (split over the workers) against the rest, which stays in the solving worker (the solve's
+// sequential share: judging, the discrete and continuous steps, the guarantee, the evaluations
+// and the render geometry).
 //
 //   node scripts/bench-split.mjs [--examples facade,library] [--workers 1,2] [--runs 5] [--backend webgl2|webgpu] [--json out.json]
 //
@@ -49,7 +52,8 @@ function timedSolve(page, options) {
     document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
     await window.paneling.solve(o);
     const rep = window.paneling.report();
-    return { ms: shown ?? performance.now() - t0, worker: window.paneling.metrics().solves.at(-1), seconds: rep.seconds, cost: rep.total_cost };
+    const m = window.paneling.metrics();
+    return { ms: shown ?? performance.now() - t0, worker: m.solves.at(-1), map: m.split.at(-1)?.map_s * 1000, seconds: rep.seconds, cost: rep.total_cost };
   }, options);
 }
 
@@ -61,7 +65,7 @@ async function once(browser, srv, backend, example, workers) {
     await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
     const first = await page.evaluate(() => {
       const m = window.paneling.metrics();
-      return { firstPaneling: m.firstPaneling, solve: m.solves[0], workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
+      return { firstPaneling: m.firstPaneling, solve: m.solves[0], map: m.split[0]?.map_s * 1000, workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
     });
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
     const warm = await timedSolve(page, { kink_deg: first.kink * 1.5 });
@@ -104,7 +108,7 @@ async function main() {
         for (const w of o.workers) {
           const x = await once(browser, srv, o.backend, example, w);
           results[example][w].push(x);
-          console.log(`# ${example}, ${w} worker(s), run ${r + 1}: first paneling ${s(x.firstPaneling)} s, solve ${s(x.solve)} s (cost ${x.cost.toFixed(1)}), warm re-solve ${s(x.warm.ms)} s on screen (${s(x.warm.worker)} s in the worker); once the page is up: solve ${s(x.up.worker)} s, on screen ${s(x.up.ms)} s (cost ${x.up.cost.toFixed(1)})${w > 1 ? `; opening solve's chunks: ${x.shards.jobs} sent, ${x.shards.retries} taken back, ${x.shards.here} run by the solving worker` : ''}`);
+          console.log(`# ${example}, ${w} worker(s), run ${r + 1}: first paneling ${s(x.firstPaneling)} s, solve ${s(x.solve)} s (map stages ${s(x.map)} s; cost ${x.cost.toFixed(1)}), warm re-solve ${s(x.warm.ms)} s on screen (${s(x.warm.worker)} s in the worker); once the page is up: solve ${s(x.up.worker)} s (map stages ${s(x.up.map)} s), on screen ${s(x.up.ms)} s (cost ${x.up.cost.toFixed(1)})${w > 1 ? `; opening solve's chunks: ${x.shards.jobs} sent, ${x.shards.retries} taken back, ${x.shards.here} run by the solving worker` : ''}`);
         }
       }
       const base = median(results[example][o.workers[0]].map((x) => x.solve));
@@ -117,6 +121,10 @@ async function main() {
         console.log(`# ${example}, ${w} worker(s), medians of ${xs.length}: first paneling ${s(median(xs.map((x) => x.firstPaneling)))} s; solve ${s(solve)} s (${(solve / base).toFixed(2)}× ${o.workers[0]} worker(s)); warm re-solve ${s(median(xs.map((x) => x.warm.ms)))} s on screen, ${s(median(xs.map((x) => x.warm.worker)))} s in the worker`);
         const up = median(xs.map((x) => x.up.worker));
         console.log(`#   once the page is up: solve ${s(up)} s (${(up / baseUp).toFixed(2)}× ${o.workers[0]} worker(s)), on screen ${s(median(xs.map((x) => x.up.ms)))} s`);
+        // What stays in the solving worker: the solve in the worker less its map stages.
+        const rest = (f) => median(xs.map((x) => f(x).worker - f(x).map));
+        const map = (f) => median(xs.map((x) => f(x).map));
+        console.log(`#   map stages (over every worker) / the rest, in the solving worker (s): opening ${s(map((x) => ({ worker: x.solve, map: x.map })))} / ${s(rest((x) => ({ worker: x.solve, map: x.map })))}, once the page is up ${s(map((x) => x.up))} / ${s(rest((x) => x.up))}, warm re-solve ${s(map((x) => x.warm))} / ${s(rest((x) => x.warm))}`);
         console.log(`#   stages (s): ${stages}`);
         console.log(`#   warm stages (s): ${warmStages}`);
       }

@@ -109,8 +109,10 @@ fn polish_keeps_a_valid_paneling_valid_at_the_same_cost() {
     let p = registered(&problem, &Shape::new(MoldType::Cylinder, &[8.3]));
     let ev = evaluate(&problem, &p);
     assert!(ev.valid(), "{} violations", ev.violations);
-    let q = polish(&problem, &p, &ev, 0.3, &ContinuousSettings::default(), &mut NoProgress).expect("the polish gains");
+    let (q, ev_q) = polish(&problem, &p, &ev, 0.3, &ContinuousSettings::default(), &mut NoProgress).expect("the polish gains");
     let ev2 = evaluate(&problem, &q);
+    // The evaluation it returns is the polished paneling's (the solve re-uses it).
+    assert_eq!(format!("{ev_q:?}"), format!("{ev2:?}"));
     assert!(ev2.valid());
     assert_eq!(q.cost(&problem), p.cost(&problem));
     assert!(worst_ratio(&ev2) < worst_ratio(&ev));

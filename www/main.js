@@ -44,7 +44,7 @@ const app = {
   // Boot marks (ms since navigation start): the page's modules evaluated, the renderer ready,
   // the example loaded in the worker, its first result received, shown; firstPaneling: the
   // first frame drawn with a result, and firstPanelingFrames: the frames drawn by then.
-  metrics: { firstPaneling: null, firstPanelingFrames: null, firstResultAt: null, solves: [], after: [], frontiers: [], boot: { main: performance.now() } },
+  metrics: { firstPaneling: null, firstPanelingFrames: null, firstResultAt: null, solves: [], after: [], split: [], frontiers: [], boot: { main: performance.now() } },
 };
 app.known = new Known(app.presets);
 
@@ -336,6 +336,7 @@ async function solve(options = {}) {
     mark('shown');
     app.metrics.solves.push(r.ms);
     app.metrics.after.push(r.after ?? null);
+    app.metrics.split.push(r.split ?? null);
     setStatus('done', before ? `the cheapest paneling known for these thresholds (no solve, ${(r.ms / 1000).toFixed(2)} s)` : `solved in ${(r.ms / 1000).toFixed(2)} s`);
     frontierPanel.redraw();
     await autosave({ now: true });

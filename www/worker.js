@@ -19,7 +19,8 @@
 // Worker → page: {type: 'ready'} | {id, type: 'progress', stage, fraction} | {id, type:
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
 // bytes as a Blob when over 1 MiB, for the page's autosave; else null), slim (JSON text of
-// the report without seams and interior points), seams, geometry, ms} | {id, type:
+// the report without seams and interior points), seams, geometry, ms, split (a solve's
+// {map_s, maps}: the seconds its map stages took, over every worker, and their number)} | {id, type:
 // 'exported', data} | {id, type: 'compared', rows} | {id, type: 'frontier-point', point, ms} |
 // {id, type: 'frontier', frontier} | {id, type: 'frontier-checked', frontier} | {id, type:
 // 'error', message, panic}. A 'result' also carries `paneling` (JSON text of the stored
@@ -175,7 +176,7 @@ async function handle(m) {
         : session.show_paneling(typeof m.paneling === 'string' ? m.paneling : JSON.stringify(m.paneling), JSON.stringify(m.options ?? {}));
       // A Blob copy of the report for the page's autosave, made here rather than on its thread.
       const reportBlob = r.report.byteLength > (1 << 20) ? new Blob([r.report]) : null;
-      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, after: r.after, paneling: r.paneling, ms: performance.now() - t0 },
+      post({ type: 'result', report: r.report, reportBlob, slim: r.slim, seams: r.seams, geometry: r.geometry, after: r.after, split: r.split ?? null, paneling: r.paneling, ms: performance.now() - t0 },
         [r.report.buffer, ...buffers(r.geometry)]);
       break;
     }

@@ -191,7 +191,7 @@ pub async fn solve_problem_on(
                 }
                 _ => {
                     lap("fit", &mut seconds);
-                    let (mut best, repair) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered, &mut rejudge, mapper).await?;
+                    let (mut best, repair, mut best_ev) = schedule(problem, &prep, &settings, progress, &mut seconds, &mut registered, &mut rejudge, mapper).await?;
                     // The strict round is valid by construction only where the custom fallback
                     // (F itself) meets its neighbours: where it did not, the guarantee's
                     // upgrades can cascade. When they added more than `REPAIR_RERUN` of the
@@ -200,13 +200,13 @@ pub async fn solve_problem_on(
                     if repair > REPAIR_RERUN * best.cost(problem) && !warm_started {
                         let other = depot::DepotSettings { strict_trials: !settings.strict_trials, ..settings };
                         let (mut reg2, mut rejudge2) = (Vec::new(), rejudge::Rejudge::default());
-                        let (alt, _) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2, &mut rejudge2, mapper).await?;
+                        let (alt, _, alt_ev) = schedule(problem, &prep, &other, progress, &mut seconds, &mut reg2, &mut rejudge2, mapper).await?;
                         if alt.cost(problem) < best.cost(problem) - 1e-9 {
-                            (best, registered, rejudge) = (alt, reg2, rejudge2);
+                            (best, best_ev, registered, rejudge) = (alt, alt_ev, reg2, rejudge2);
                         }
                     }
                     let t = Stopwatch::start();
-                    let (best, from, ev) = Warm::cheapest(problem, best, &known);
+                    let (best, from, ev) = Warm::cheapest(problem, best, best_ev, &known);
                     verify_s += t.seconds();
                     let valid = ev.valid();
                     evaluated = Some(ev);
@@ -253,7 +253,8 @@ pub async fn solve_problem_on(
 /// valid round, or one with upgrades, is polished (the continuous step on the panels near their
 /// limits, kept where it stays valid at the same cost). The cheapest wins. Also returns
 /// what the strict round's repairs (the guarantee's upgrades, after their retry) added to its
-/// cost.
+/// cost, and the winner's evaluation where the last step that could move a panel made one
+/// (None where the downgrade moved one since).
 async fn schedule(
     problem: &Problem,
     prep: &depot::Prepared,
@@ -263,7 +264,7 @@ async fn schedule(
     registered: &mut Vec<candidates::Candidate>,
     rejudge: &mut rejudge::Rejudge,
     mapper: &dyn stages::Mapper,
-) -> Result<(Paneling, f64), Error> {
+) -> Result<(Paneling, f64, Option<Evaluation>), Error> {
     // Over the whole layout the displacement gains little for its cost (library: 2 s more for
     // the same violations); the polish and the retries, local, move the curve network.
     let cont = continuous::ContinuousSettings { offsets: false, ..Default::default() };
@@ -275,7 +276,7 @@ async fn schedule(
         .collect();
     let preps: Vec<&depot::Prepared> = std::iter::once(prep).chain(relaxed.iter()).collect();
     let panelings = depot::search(problem, &preps, settings, progress, seconds, registered, rejudge, mapper).await?;
-    let mut best: Option<(f64, Paneling)> = None;
+    let mut best: Option<(f64, Paneling, Option<Evaluation>)> = None;
     let mut strict_repair = 0.0;
     for (round, mut p) in panelings.into_iter().enumerate() {
         let ev = evaluate(problem, &p);
@@ -293,23 +294,24 @@ async fn schedule(
             let zone = if problem.segments.len() > settings.relaxed_max_segments { repair_zone(problem, &p, &ev) } else { vec![true; p.panels.len()] };
             let mut pulled: Option<(f64, Paneling, Paneling)> = None;
             for model in [None, Some(true), Some(false)] {
-                let pre = match model {
-                    None => p.clone(),
+                // The candidate and its violating panels (from its evaluation).
+                let (pre, bad) = match model {
+                    None => (p.clone(), ev.bad_panels.clone()),
                     Some(sliding) => {
                         let t = Stopwatch::start();
                         let mut q = p.clone();
                         continuous::optimise_free(problem, &mut q, &continuous::ContinuousSettings { sliding, ..cont }, &zone, progress);
-                        let worse = evaluate(problem, &q).violations > before;
+                        let eq = evaluate(problem, &q);
                         seconds_add(seconds, "continuous", t.seconds());
-                        if worse {
+                        if eq.violations > before {
                             continue;
                         }
-                        q
+                        (q, eq.bad_panels)
                     }
                 };
                 let t = Stopwatch::start();
                 let mut g = pre.clone();
-                upgrade::guarantee(problem, Some(prep), &mut g);
+                upgrade::guarantee_from(problem, Some(prep), &mut g, bad);
                 seconds_add(seconds, "guarantee", t.seconds());
                 let c = g.cost(problem);
                 if pulled.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
@@ -320,8 +322,9 @@ async fn schedule(
             p = g;
             Some(pre)
         } else {
+            // Valid as it came: no panel violates (`ev.bad_panels`), nothing to re-choose.
             let t = Stopwatch::start();
-            upgrade::guarantee(problem, Some(prep), &mut p);
+            upgrade::guarantee_from(problem, Some(prep), &mut p, ev.bad_panels.clone());
             seconds_add(seconds, "guarantee", t.seconds());
             None
         };
@@ -333,34 +336,43 @@ async fn schedule(
         // The polish: on a round valid as it came from the depot (evaluated above), and where
         // the guarantee upgraded panels (after they were retried); a round the continuous step
         // made valid as a whole has nothing left for it.
+        // `ev` is p's evaluation from here on, where one is made.
         let ev = match &repaired {
             None => Some(ev),
             Some(pre) => {
                 let upgraded = upgraded(problem, pre, &p);
-                (!upgraded.is_empty()).then(|| {
-                    if let Some(q) = retry_upgraded(problem, prep, pre, &p, &upgraded, progress) {
+                (!upgraded.is_empty()).then(|| match retry_upgraded(problem, prep, pre, &p, &upgraded, progress) {
+                    Some((q, eq)) => {
                         p = q;
+                        eq
                     }
-                    evaluate(problem, &p)
+                    None => evaluate(problem, &p),
                 })
             }
         };
-        if let Some(q) = ev.and_then(|ev| continuous::polish(problem, &p, &ev, POLISH_NEAR, &POLISH, progress)) {
-            p = q;
-        }
+        let mut ev = ev.map(|ev| match continuous::polish(problem, &p, &ev, POLISH_NEAR, &POLISH, progress) {
+            Some((q, eq)) => {
+                p = q;
+                eq
+            }
+            None => ev,
+        });
         seconds_add(seconds, "continuous", t.seconds());
         let t = Stopwatch::start();
-        upgrade::downgrade(problem, prep, &mut p);
+        if upgrade::downgrade(problem, prep, &mut p) {
+            ev = None;
+        }
         seconds_add(seconds, "guarantee", t.seconds());
         let c = p.cost(problem);
         if round == 0 {
             strict_repair = c - planned;
         }
         if best.as_ref().is_none_or(|b| c < b.0 - 1e-9) {
-            best = Some((c, p));
+            best = Some((c, p, ev));
         }
     }
-    Ok((best.expect("the schedule has at least one round").1, strict_repair))
+    let (_, best, ev) = best.expect("the schedule has at least one round");
+    Ok((best, strict_repair, ev))
 }
 
 /// The polish runs on the panels at a seam sample over this share of its divergence or kink
@@ -402,8 +414,9 @@ fn upgraded(problem: &Problem, pre: &Paneling, p: &Paneling) -> Vec<usize> {
 
 /// After the guarantee repaired `pre` into the valid `p`: the `upgraded` panels back on their
 /// cheaper molds, the continuous step over them and their neighbours (with the curve network
-/// there), then the guarantee again: the result where it is valid and cheaper than `p`.
-fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: &Paneling, upgraded: &[usize], progress: &mut dyn Progress) -> Option<Paneling> {
+/// there), then the guarantee again: the result where it is valid and cheaper than `p`, with
+/// its evaluation.
+fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: &Paneling, upgraded: &[usize], progress: &mut dyn Progress) -> Option<(Paneling, Evaluation)> {
     if progress.cancelled() {
         return None;
     }
@@ -417,7 +430,8 @@ fn retry_upgraded(problem: &Problem, prep: &depot::Prepared, pre: &Paneling, p: 
     let mut q = pre.clone();
     continuous::optimise_free(problem, &mut q, &continuous::ContinuousSettings::default(), &free, progress);
     upgrade::guarantee(problem, Some(prep), &mut q);
-    (evaluate(problem, &q).valid() && q.cost(problem) < p.cost(problem) - 1e-9).then_some(q)
+    let eq = evaluate(problem, &q);
+    (eq.valid() && q.cost(problem) < p.cost(problem) - 1e-9).then_some((q, eq))
 }
 
 fn seconds_add(s: &mut BTreeMap<String, f64>, k: &str, v: f64) {

@@ -25,8 +25,17 @@ const ROUNDS: usize = 8 + MoldType::ALL.len();
 /// Re-chooses violating panels until the paneling is valid (or only custom panels remain in
 /// violation, which happens only where F itself kinks across an unmarked seam).
 pub fn guarantee(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling) {
+    let bad = (0..p.panels.len()).map(|i| panel_violates(problem, p, i)).collect();
+    guarantee_from(problem, prep, p, bad);
+}
+
+/// [`guarantee`] of a paneling whose violating panels are known: `bad` is its evaluation's
+/// [`Evaluation::bad_panels`](crate::quality::metrics::Evaluation::bad_panels), which
+/// `panel_violates` agrees with panel for panel, so the guarantee's first check of every
+/// panel is skipped (and a valid paneling is left as it is at once).
+pub fn guarantee_from(problem: &Problem, prep: Option<&Prepared>, p: &mut Paneling, mut bad: Vec<bool>) {
     let n = p.panels.len();
-    let mut bad: Vec<bool> = (0..n).map(|i| panel_violates(problem, p, i)).collect();
+    assert_eq!(bad.len(), n, "guarantee_from: one flag per panel");
     for _ in 0..ROUNDS {
         let mut changed = Vec::new();
         for i in 0..n {
@@ -99,16 +108,19 @@ fn take_own_fit(problem: &Problem, prep: &Prepared, p: &mut Paneling, i: usize, 
 /// The depot judges fits against a common seam reference at a share of each threshold (what
 /// guarantees its seams); against the actual neighbours more of them pass: on `facade` with
 /// cylinders only 2194.2 → 1903.8 (a k-means baseline made valid by the guarantee had reached
-/// 2185.4, below the solver without this), `tower` 2889.2 → 2846.7.
-pub fn downgrade(problem: &Problem, prep: &Prepared, p: &mut Paneling) {
+/// 2185.4, below the solver without this), `tower` 2889.2 → 2846.7. Returns whether a panel
+/// moved (else only the molds' numbering may have changed, which no evaluation sees).
+pub fn downgrade(problem: &Problem, prep: &Prepared, p: &mut Paneling) -> bool {
     let reuse = p.reuse();
+    let mut moved = false;
     for i in 0..p.panels.len() {
         if reuse[p.panels[i].mold] == 1 {
             let now = problem.costs.own_mold(p.panel_kind(i).name());
-            take_own_fit(problem, prep, p, i, |_, c| c < now - 1e-12);
+            moved |= take_own_fit(problem, prep, p, i, |_, c| c < now - 1e-12);
         }
     }
     p.compact();
+    moved
 }
 
 fn set_custom(p: &mut Paneling, i: usize) {
@@ -130,5 +142,46 @@ fn recheck(problem: &Problem, p: &Paneling, changed: &[usize], bad: &mut [bool])
         if *t {
             bad[i] = panel_violates(problem, p, i);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::molds::{register, Shape};
+    use crate::quality::metrics::evaluate;
+    use crate::solve::candidates::samples;
+
+    /// A cylinder layout whose every segment is registered to one cylinder of radius `r`.
+    fn on_one_cylinder(problem: &Problem, r: f64) -> Paneling {
+        let shape = Shape::new(MoldType::Cylinder, &[r]);
+        let panels = (0..problem.segments.len())
+            .map(|f| Panel { segment: f, mold: 0, motion: register(&shape, &samples(problem, f), None).expect("registration").motion })
+            .collect();
+        Paneling { molds: vec![Mold { shape }], panels, offsets: problem.edges.iter().map(|e| vec![0.0; e.curve_points.len()]).collect(), curve_points: None }
+    }
+
+    #[test]
+    fn the_guarantee_from_an_evaluation_equals_the_guarantee() {
+        let mut project = crate::analytic::cylinder(8.0, 1.5, 8.0, 6, 3);
+        project.thresholds.deviation_mm = 5.0;
+        let problem = Problem::from_project(&project).unwrap();
+        let mut seen = [false; 2];
+        for r in [8.0, 8.6] {
+            let p = on_one_cylinder(&problem, r);
+            let ev = evaluate(&problem, &p);
+            seen[ev.valid() as usize] = true;
+            let (mut a, mut b) = (p.clone(), p.clone());
+            guarantee(&problem, None, &mut a);
+            guarantee_from(&problem, None, &mut b, ev.bad_panels.clone());
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "radius {r}");
+            assert!(evaluate(&problem, &b).valid(), "radius {r}");
+            if ev.valid() {
+                assert_eq!(format!("{b:?}"), format!("{p:?}"), "a valid paneling is left as it is");
+            } else {
+                assert!(b.panels.iter().any(|q| q.mold != 0), "radius {r}: the violating panels were re-chosen");
+            }
+        }
+        assert_eq!(seen, [true, true], "one valid and one violating paneling");
     }
 }

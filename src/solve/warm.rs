@@ -153,10 +153,11 @@ impl Warm {
     }
 
     /// The cheapest of `best` (when valid) and the `known` panelings no looser than `problem`'s
-    /// thresholds that are valid at them (evaluated here); `best` when none is. Also returns
+    /// thresholds that are valid at them (evaluated here); `best` when none is. `ev` is
+    /// `best`'s evaluation where the solver has it (else it is evaluated here). Also returns
     /// the known entry taken, if one was, and the result's evaluation.
-    pub(crate) fn cheapest<'a>(problem: &Problem, best: Paneling, known: &'a [Known]) -> (Paneling, Option<&'a Known>, Evaluation) {
-        let ev = evaluate(problem, &best);
+    pub(crate) fn cheapest<'a>(problem: &Problem, best: Paneling, ev: Option<Evaluation>, known: &'a [Known]) -> (Paneling, Option<&'a Known>, Evaluation) {
+        let ev = ev.unwrap_or_else(|| evaluate(problem, &best));
         let valid = ev.valid();
         let best_cost = if valid { best.cost(problem) } else { f64::INFINITY };
         let mut order: Vec<(f64, usize)> = known

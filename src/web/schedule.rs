@@ -24,6 +24,7 @@ use js_sys::{Array, Function, Object, Promise, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen_futures::JsFuture;
 
+use crate::clock::Stopwatch;
 use crate::io::error::Error;
 use crate::problem::Problem;
 use crate::solve::candidates::SegmentFits;
@@ -49,6 +50,9 @@ pub(super) struct WebMapper {
     reclaimed: Cell<u32>,
     /// Chunks this worker ran, of jobs that had helpers.
     here: Cell<u32>,
+    /// Seconds spent in map stages and their number, over the solve (with or without helpers):
+    /// the rest of a solve is what stays in this worker.
+    mapped: Cell<(f64, u32)>,
 }
 
 /// A chunk as a helper holds it.
@@ -86,12 +90,17 @@ impl WebMapper {
     pub(super) fn new(dispatch: Object, key: String) -> Result<WebMapper, Error> {
         let mut m = WebMapper {
             dispatch, helpers: 0, key, context: RefCell::new(None), sent_context: RefCell::new(Vec::new()),
-            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0),
+            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: Cell::new((0.0, 0)),
         };
         let n = m.call("helpers", &[])?.as_f64().unwrap_or(0.0);
         m.helpers = if n.is_finite() && n > 0.0 { n as usize } else { 0 };
         m.sent_context = RefCell::new(vec![(0, 0); m.helpers]);
         Ok(m)
+    }
+
+    /// Seconds spent in map stages over the solve so far, and how many ran.
+    pub(super) fn mapped(&self) -> (f64, u32) {
+        self.mapped.get()
     }
 
     fn call(&self, method: &str, args: &[JsValue]) -> Result<JsValue, Error> {
@@ -278,10 +287,11 @@ impl Mapper for WebMapper {
 
     fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
         Box::pin(async move {
-            if self.helpers == 0 || job.len() < 2 {
-                return job.run_chunked(problem, prep, progress, span);
-            }
-            self.run(problem, prep, job, progress, span).await
+            let clock = Stopwatch::start();
+            let done = if self.helpers == 0 || job.len() < 2 { job.run_chunked(problem, prep, progress, span) } else { self.run(problem, prep, job, progress, span).await };
+            let (s, n) = self.mapped.get();
+            self.mapped.set((s + clock.seconds(), n + 1));
+            done
         })
     }
 

@@ -12,7 +12,7 @@
 
 use std::collections::BTreeMap;
 
-use js_sys::{Function, Object, Uint8Array};
+use js_sys::{Function, Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
 
 use super::schedule::WebMapper;
@@ -48,6 +48,8 @@ pub struct SolveTask {
     /// Whether the session's warm state goes into this solve and its state back.
     warm_kept: bool,
     load_s: f64,
+    /// Seconds the solve spent in map stages, and their number ([`WebMapper::mapped`]).
+    mapped: (f64, u32),
     solution: Option<Solution>,
 }
 
@@ -67,13 +69,14 @@ impl Session {
         super::frontier::add_candidates(&mut self.problem, &p, &mut warm, candidates)?;
         problem_for(&mut self.problem, &p)?;
         let load_s = clock.seconds();
-        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, solution: None })
+        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, mapped: (0.0, 0), solution: None })
     }
 
     /// Gives a solved task back: the problem and warm state return to the session; returns the
-    /// reply of [`Session::solve`].
+    /// reply of [`Session::solve`], with `split: {map_s, maps}` (the seconds the solve spent in
+    /// its map stages, over this worker and its helpers, and how many there were).
     pub fn finish_solve(&mut self, task: SolveTask) -> Result<Object, JsError> {
-        let SolveTask { project, cache, warm, warm_kept, solution, .. } = task;
+        let SolveTask { project, cache, warm, warm_kept, solution, mapped, .. } = task;
         self.problem = cache;
         if warm_kept {
             self.warm = warm;
@@ -81,6 +84,10 @@ impl Session {
         let sol = solution.ok_or_else(|| err("finish_solve: the task was not solved"))?;
         let problem = &self.problem.as_ref().ok_or_else(|| err("finish_solve: the task lost its problem"))?.1;
         let (out, sol) = reply(&project, problem, sol)?;
+        let split = Object::new();
+        Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped.0)).ok();
+        Reflect::set(&split, &"maps".into(), &JsValue::from(mapped.1)).ok();
+        Reflect::set(&out, &"split".into(), &split).ok();
         self.solved = Some((project, sol));
         Ok(out)
     }
@@ -185,6 +192,7 @@ pub async fn run_solve(mut task: SolveTask, progress: Function, dispatch: Object
     let problem = &task.cache.as_ref().ok_or_else(|| err("run_solve: the task has no problem"))?.1;
     let seconds = BTreeMap::from([("load".to_string(), task.load_s)]);
     let mut sol = api::solve_problem_on(problem, &opts, &mut pr, clock, seconds, &mut task.warm, &mapper).await.map_err(err)?;
+    task.mapped = mapper.mapped();
     // The total from the start of the task, the problem's build included (as in a solve).
     if let Some(t) = sol.report.seconds.get_mut("total") {
         *t += task.load_s;

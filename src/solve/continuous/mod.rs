@@ -173,9 +173,9 @@ pub fn worst_ratio(ev: &Evaluation) -> f64 {
 /// The continuous step as a polish of a valid paneling: the analytic panels at a seam sample
 /// over `near` of its divergence or kink limit are freed (with the molds all of whose panels
 /// are, and the curve network around them). The result is returned only when it is valid, costs
-/// no more, and lowers the worst ratio of divergence or kink to its limit; None otherwise (or
-/// when no panel is that near).
-pub fn polish(problem: &Problem, p: &Paneling, ev: &Evaluation, near: f64, settings: &ContinuousSettings, progress: &mut dyn Progress) -> Option<Paneling> {
+/// no more, and lowers the worst ratio of divergence or kink to its limit, with its evaluation;
+/// None otherwise (or when no panel is that near).
+pub fn polish(problem: &Problem, p: &Paneling, ev: &Evaluation, near: f64, settings: &ContinuousSettings, progress: &mut dyn Progress) -> Option<(Paneling, Evaluation)> {
     if !ev.valid() {
         return None;
     }
@@ -195,7 +195,7 @@ pub fn polish(problem: &Problem, p: &Paneling, ev: &Evaluation, near: f64, setti
     let mut q = p.clone();
     optimise_free(problem, &mut q, settings, &free, progress);
     let ev2 = evaluate(problem, &q);
-    (ev2.valid() && q.cost(problem) <= p.cost(problem) + 1e-9 && worst_ratio(&ev2) < worst_ratio(ev) - 1e-9).then_some(q)
+    (ev2.valid() && q.cost(problem) <= p.cost(problem) + 1e-9 && worst_ratio(&ev2) < worst_ratio(ev) - 1e-9).then_some((q, ev2))
 }
 
 #[cfg(test)]
