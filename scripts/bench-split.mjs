@@ -2,8 +2,10 @@
 // count (?workers=N), fresh page loads in rounds that alternate the counts (so that the
 // machine's load drifts over all of them alike). Per load: the first paneling on screen
 // (`metrics().firstPaneling`, ms since navigation start), the opening solve in the worker and
-// its report's stage seconds, then a warm re-solve after a kink change (kink × 1.5) timed from
-// `solve()` to its result on screen (the page's `paneling:shown`, after the frame and tables).
+// its report's stage seconds, then, once the page has settled (the opening's frame drawn and
+// half a second passed, as when a user moves the slider), a warm re-solve after a kink change
+// (kink × 1.5) timed from `solve()` to its result on screen (the page's `paneling:shown`, after
+// the frame and tables).
 // Then, in another fresh page that has started with no model (`?example=none`), the example
 // loaded and solved once the page is up: the solve in the worker and on screen, without the
 // page's own start beside it (its renderer, shader compiles and first frames share the cores
@@ -57,6 +59,10 @@ function timedSolve(page, options) {
   }, options);
 }
 
+/// Until the page has drawn its last frame and half a second has passed (its autosave and the
+/// software rasteriser done).
+const settle = (page) => page.evaluate(() => new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500))));
+
 /// One fresh load of `example` on `workers` workers.
 async function once(browser, srv, backend, example, workers) {
   const { page, context, log } = await openPage(browser, srv, backend, `example=${example}&fresh&workers=${workers}`);
@@ -68,6 +74,10 @@ async function once(browser, srv, backend, example, workers) {
       return { firstPaneling: m.firstPaneling, solve: m.solves[0], map: m.split[0]?.map_s * 1000, workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
     });
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
+    // The warm re-solve once the opening has settled, as when a user moves the kink slider: its
+    // frame rasterised and the autosave written (the software rasteriser would otherwise still
+    // be drawing the opening's result on one of the two cores).
+    await settle(page);
     const warm = await timedSolve(page, { kink_deg: first.kink * 1.5 });
     if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
     return { ...first, warm, up: await onceUp(browser, srv, backend, example, workers) };
@@ -84,7 +94,7 @@ async function onceUp(browser, srv, backend, example, workers) {
     await waitState(page, 'idle');
     await page.evaluate((n) => window.paneling.loadExample(n), example);
     // The load's frame (the surface alone) first: it is not the solve.
-    await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => setTimeout(res, 500))));
+    await settle(page);
     const r = await timedSolve(page, {});
     if (log.errors.length) throw new Error(`page errors: ${log.errors.join('; ')}`);
     return r;
