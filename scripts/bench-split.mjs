@@ -131,10 +131,9 @@ async function main() {
         console.log(`# ${example}, ${w} worker(s), medians of ${xs.length}: first paneling ${s(median(xs.map((x) => x.firstPaneling)))} s; solve ${s(solve)} s (${(solve / base).toFixed(2)}× ${o.workers[0]} worker(s)); warm re-solve ${s(median(xs.map((x) => x.warm.ms)))} s on screen, ${s(median(xs.map((x) => x.warm.worker)))} s in the worker`);
         const up = median(xs.map((x) => x.up.worker));
         console.log(`#   once the page is up: solve ${s(up)} s (${(up / baseUp).toFixed(2)}× ${o.workers[0]} worker(s)), on screen ${s(median(xs.map((x) => x.up.ms)))} s`);
-        // What stays in the solving worker: the solve in the worker less its map stages.
-        const rest = (f) => median(xs.map((x) => f(x).worker - f(x).map));
-        const map = (f) => median(xs.map((x) => f(x).map));
-        console.log(`#   map stages (over every worker) / the rest, in the solving worker (s): opening ${s(map((x) => ({ worker: x.solve, map: x.map })))} / ${s(rest((x) => ({ worker: x.solve, map: x.map })))}, once the page is up ${s(map((x) => x.up))} / ${s(rest((x) => x.up))}, warm re-solve ${s(map((x) => x.warm))} / ${s(rest((x) => x.warm))}`);
+        // A solve's map stages / what stays in the solving worker (the solve less its map stages).
+        const split = (worker, map) => `${s(median(xs.map(map)))} / ${s(median(xs.map((x) => worker(x) - map(x))))}`;
+        console.log(`#   map stages (over every worker) / the rest, in the solving worker (s): opening ${split((x) => x.solve, (x) => x.map)}, once the page is up ${split((x) => x.up.worker, (x) => x.up.map)}, warm re-solve ${split((x) => x.warm.worker, (x) => x.warm.map)}`);
         console.log(`#   stages (s): ${stages}`);
         console.log(`#   warm stages (s): ${warmStages}`);
       }

@@ -50,9 +50,9 @@ pub(super) struct WebMapper {
     reclaimed: Cell<u32>,
     /// Chunks this worker ran, of jobs that had helpers.
     here: Cell<u32>,
-    /// Seconds spent in map stages and their number, over the solve (with or without helpers):
-    /// the rest of a solve is what stays in this worker.
-    mapped: Cell<(f64, u32)>,
+    /// Seconds spent in map stages over the solve (with or without helpers): the rest of a
+    /// solve is what stays in this worker.
+    mapped: Cell<f64>,
 }
 
 /// A chunk as a helper holds it.
@@ -90,7 +90,7 @@ impl WebMapper {
     pub(super) fn new(dispatch: Object, key: String) -> Result<WebMapper, Error> {
         let mut m = WebMapper {
             dispatch, helpers: 0, key, context: RefCell::new(None), sent_context: RefCell::new(Vec::new()),
-            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: Cell::new((0.0, 0)),
+            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: Cell::new(0.0),
         };
         let n = m.call("helpers", &[])?.as_f64().unwrap_or(0.0);
         m.helpers = if n.is_finite() && n > 0.0 { n as usize } else { 0 };
@@ -98,8 +98,8 @@ impl WebMapper {
         Ok(m)
     }
 
-    /// Seconds spent in map stages over the solve so far, and how many ran.
-    pub(super) fn mapped(&self) -> (f64, u32) {
+    /// Seconds spent in map stages over the solve so far.
+    pub(super) fn mapped(&self) -> f64 {
         self.mapped.get()
     }
 
@@ -289,8 +289,7 @@ impl Mapper for WebMapper {
         Box::pin(async move {
             let clock = Stopwatch::start();
             let done = if self.helpers == 0 || job.len() < 2 { job.run_chunked(problem, prep, progress, span) } else { self.run(problem, prep, job, progress, span).await };
-            let (s, n) = self.mapped.get();
-            self.mapped.set((s + clock.seconds(), n + 1));
+            self.mapped.set(self.mapped.get() + clock.seconds());
             done
         })
     }

@@ -48,8 +48,8 @@ pub struct SolveTask {
     /// Whether the session's warm state goes into this solve and its state back.
     warm_kept: bool,
     load_s: f64,
-    /// Seconds the solve spent in map stages, and their number ([`WebMapper::mapped`]).
-    mapped: (f64, u32),
+    /// Seconds the solve spent in map stages ([`WebMapper::mapped`]).
+    mapped: f64,
     solution: Option<Solution>,
 }
 
@@ -69,12 +69,12 @@ impl Session {
         super::frontier::add_candidates(&mut self.problem, &p, &mut warm, candidates)?;
         problem_for(&mut self.problem, &p)?;
         let load_s = clock.seconds();
-        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, mapped: (0.0, 0), solution: None })
+        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, mapped: 0.0, solution: None })
     }
 
     /// Gives a solved task back: the problem and warm state return to the session; returns the
-    /// reply of [`Session::solve`], with `split: {map_s, maps}` (the seconds the solve spent in
-    /// its map stages, over this worker and its helpers, and how many there were).
+    /// reply of [`Session::solve`], with `split: {map_s}` (the seconds the solve spent in its map
+    /// stages, over this worker and its helpers).
     pub fn finish_solve(&mut self, task: SolveTask) -> Result<Object, JsError> {
         let SolveTask { project, cache, warm, warm_kept, solution, mapped, .. } = task;
         self.problem = cache;
@@ -85,8 +85,7 @@ impl Session {
         let problem = &self.problem.as_ref().ok_or_else(|| err("finish_solve: the task lost its problem"))?.1;
         let (out, sol) = reply(&project, problem, sol)?;
         let split = Object::new();
-        Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped.0)).ok();
-        Reflect::set(&split, &"maps".into(), &JsValue::from(mapped.1)).ok();
+        Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped)).ok();
         Reflect::set(&out, &"split".into(), &split).ok();
         self.solved = Some((project, sol));
         Ok(out)
