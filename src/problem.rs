@@ -44,6 +44,12 @@ pub struct SeamSite {
     /// and its distance (the sag).
     pub feet: Vec<DVec3>,
     pub sags: Vec<f64>,
+    /// Per segment of the edge (in the order of the layout edge's `faces`), F's normal seen
+    /// from that segment (`normal_on_side` toward its centre) at each curve point, and on a
+    /// smooth seam at each foot (empty elsewhere): the normals the acceptance sites compare
+    /// molds and custom panels with (`solve::accept::site_geometry`), made once per problem.
+    pub side_normals: Vec<Vec<DVec3>>,
+    pub foot_normals: Vec<Vec<DVec3>>,
 }
 
 pub struct Problem {
@@ -195,6 +201,8 @@ impl Problem {
                 feet: hits.iter().map(|h| h.point).collect(),
                 sags: hits.iter().map(|h| h.distance).collect(),
                 curve_points,
+                side_normals: Vec::new(),
+                foot_normals: Vec::new(),
             }
         });
         if let Some(a) = p.sharp_auto_deg {
@@ -202,7 +210,8 @@ impl Problem {
             crate::quality::sharp::detect(&surface, &mut layout, &cps, a, metres_per_unit);
         }
         let layout = layout;
-        let segments = crate::par::map_range(0..layout.faces.len(), |f| {
+        // Per segment its samples, and per edge of it F's normals seen from it (see `SeamSite`).
+        let sampled = crate::par::map_range(0..layout.faces.len(), |f| {
                 let fan = Fan::new(&surface, &layout, f);
                 let m = fan.resolution_for(INTERIOR_TARGET);
                 let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest_smooth(x).point).collect();
@@ -210,17 +219,35 @@ impl Problem {
                 let hits: Vec<_> = points.iter().map(|&x| surface.closest(x)).collect();
                 let off_f: Vec<f64> = hits.iter().map(|h| h.distance).collect();
                 let mut normals: Vec<DVec3> = hits.iter().map(|h| h.normal).collect();
+                let mut sides = Vec::with_capacity(layout.face_edges[f].len());
                 for &e in &layout.face_edges[f] {
+                    let (site, edge) = (&edges[e as usize], &layout.edges[e as usize]);
+                    let seen = |q: &DVec3| normal_on_side(&surface, *q, fan.centre);
+                    let at_curve: Vec<DVec3> = site.curve_points.iter().map(seen).collect();
+                    let at_feet: Vec<DVec3> = if edge.is_seam() && edge.sharp.is_none() { site.feet.iter().map(seen).collect() } else { Vec::new() };
                     // skip the last sample: it is the next edge's first
-                    let cps = &edges[e as usize].curve_points;
-                    for &c in &cps[..cps.len() - 1] {
-                        points.push(c);
-                        normals.push(normal_on_side(&surface, c, fan.centre));
-                    }
+                    let k = site.curve_points.len() - 1;
+                    points.extend_from_slice(&site.curve_points[..k]);
+                    normals.extend_from_slice(&at_curve[..k]);
+                    sides.push((e as usize, at_curve, at_feet));
                 }
                 let centre_normal = surface.closest(fan.centre).normal;
-                SegmentSamples { points, normals, interior, off_f, fan, fan_resolution: m, centre_normal }
+                (SegmentSamples { points, normals, interior, off_f, fan, fan_resolution: m, centre_normal }, sides)
             });
+        let mut edges = edges;
+        for (e, site) in edges.iter_mut().enumerate() {
+            let slots = layout.edges[e].faces.len();
+            (site.side_normals, site.foot_normals) = (vec![Vec::new(); slots], vec![Vec::new(); slots]);
+        }
+        let mut segments = Vec::with_capacity(sampled.len());
+        for (f, (samples, sides)) in sampled.into_iter().enumerate() {
+            for (e, at_curve, at_feet) in sides {
+                if let Some(slot) = layout.edges[e].faces.iter().position(|&g| g as usize == f) {
+                    (edges[e].side_normals[slot], edges[e].foot_normals[slot]) = (at_curve, at_feet);
+                }
+            }
+            segments.push(samples);
+        }
         Ok(Problem {
             units: p.units.clone(),
             metres_per_unit,

@@ -10,7 +10,6 @@
 use glam::DVec3;
 use crate::math as m;
 
-use crate::geom::sampling::normal_on_side;
 use crate::molds::{project_world, Motion, Shape};
 use crate::problem::Problem;
 
@@ -79,9 +78,9 @@ pub fn site_geometry(problem: &Problem, reference: &(dyn Fn(usize, usize) -> DVe
             let r = reference(e, k);
             // The custom panel's normal exactly as the evaluation takes it: at F's closest
             // point to the curve point (see `Paneling::project`).
-            let foot = site.feet[k];
-            let custom_angle = edge.faces.iter().map(|&f| {
-                let n = normal_on_side(&problem.surface, foot, problem.segments[f as usize].fan.centre);
+            // (`SeamSite::foot_normals`: F's normal at the foot, seen from each segment.)
+            let custom_angle = site.foot_normals.iter().map(|n| {
+                let n = n[k];
                 m::atan2(n.cross(r).length(), n.dot(r))
             }).fold(0.0, f64::max);
             SiteGeometry { sag, normal: r, custom_angle }

@@ -103,7 +103,7 @@ pub async fn search(
     let mut out = Vec::with_capacity(preps.len());
     for prep in preps {
         let t = Stopwatch::start();
-        let mut cands: Vec<Candidate> = rejudge.judge(problem, prep, registered, 0).into_iter().flatten().collect();
+        let mut cands: Vec<Candidate> = rejudge.judge_on(problem, prep, registered, 0, mapper, progress, (0.55, 0.6)).await?.into_iter().flatten().collect();
         let own = own_fallbacks(prep, &cands);
         cands.extend(own);
         add("judge", t);
@@ -125,7 +125,9 @@ pub async fn search(
             }
             let from = registered.len();
             registered.extend(refits);
-            cands.extend(rejudge.judge(problem, prep, registered, from).into_iter().flatten());
+            let t = Stopwatch::start();
+            cands.extend(rejudge.judge_on(problem, prep, registered, from, mapper, progress, (span.1, span.1)).await?.into_iter().flatten());
+            add("judge", t);
             let t = Stopwatch::start();
             assignment = cover(problem, prep, &cands);
             add("discrete", t);

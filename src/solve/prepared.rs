@@ -4,9 +4,10 @@
 //! Assembly is a pure function of the problem, the fits and the share, so every worker of the
 //! page that holds the same fits builds the same [`Prepared`].
 
+use std::sync::Arc;
+
 use glam::DVec3;
 
-use crate::geom::sampling::normal_on_side;
 use crate::io::error::Error;
 use crate::molds::{project_world, LocalFrame, MoldType};
 use crate::problem::Problem;
@@ -23,19 +24,21 @@ pub fn enabled_types(problem: &Problem) -> Vec<MoldType> {
     MoldType::ALL.into_iter().filter(|t| *t != MoldType::Custom && problem.types.iter().any(|n| n == t.name())).collect()
 }
 
-/// Everything the depot search computed, for reuse by baselines and warm starts.
+/// Everything the depot search computed, for reuse by baselines and warm starts. What does not
+/// depend on the share (the coarse samples, the signature index, the sites' geometry) and the
+/// fits' errors are shared between the fits prepared at several shares ([`Prepared::with_share`]).
 pub struct Prepared {
     pub types: Vec<MoldType>,
     pub sites: Vec<SegmentSites>,
     pub tol: Tolerance,
     pub fits: Vec<SegmentFits>,
-    pub coarse: Vec<Coarse>,
+    pub coarse: Arc<Vec<Coarse>>,
     /// The own-fit signatures by type, for the registration pair queries.
-    pub index: SigIndex,
+    pub index: Arc<SigIndex>,
     /// Per edge and sample, the common reference normal and what the sites take from F.
-    pub geometry: Vec<Vec<SiteGeometry>>,
+    pub geometry: Arc<Vec<Vec<SiteGeometry>>>,
     /// The fits' errors at `tol`'s share, for rating them at other kink limits.
-    pub fit_errors: FitErrors,
+    pub fit_errors: Arc<FitErrors>,
 }
 
 /// The local fits of every segment (the `fits` map stage on `mapper`), assembled at the
@@ -59,9 +62,9 @@ impl Prepared {
             let edge = &problem.layout.edges[e];
             let c = problem.edges[e].curve_points[k];
             let mut sum = DVec3::ZERO;
-            for &f in &edge.faces {
+            for (slot, &f) in edge.faces.iter().enumerate() {
                 let f = f as usize;
-                let front = normal_on_side(&problem.surface, c, problem.segments[f].fan.centre);
+                let front = problem.edges[e].side_normals[slot][k];
                 let n = match best_fit(&fits[f]) {
                     Some(fit) => project_world(&fit.shape, &fit.motion, c).1,
                     None => front,
@@ -74,7 +77,7 @@ impl Prepared {
         let sites = build_sites(problem, &tol, &geometry);
         let fit_errors = FitErrors::rate(problem, &mut fits, &sites);
         let index = SigIndex::build(&fits, types.len());
-        Prepared { types, sites, tol, fits, coarse: Coarse::build(problem), geometry, index, fit_errors }
+        Prepared { types, sites, tol, fits, coarse: Arc::new(Coarse::build(problem)), geometry: Arc::new(geometry), index: Arc::new(index), fit_errors: Arc::new(fit_errors) }
     }
 
     /// Segment `f`'s own fit of type `ti` as a registration anchor: its panel frame in mold
@@ -93,9 +96,9 @@ impl Prepared {
         let sites = build_sites(problem, &tol, &self.geometry);
         // The kept errors rate the fits at the new allowances (in full where the sites moved).
         let fit_errors = match self.fit_errors.rerate(&mut fits, &sites) {
-            Some(()) => self.fit_errors.clone(),
-            None => FitErrors::rate(problem, &mut fits, &sites),
+            Some(()) => Arc::clone(&self.fit_errors),
+            None => Arc::new(FitErrors::rate(problem, &mut fits, &sites)),
         };
-        Prepared { types: self.types.clone(), sites, tol, fits, coarse: self.coarse.clone(), geometry: self.geometry.clone(), index: self.index.clone(), fit_errors }
+        Prepared { types: self.types.clone(), sites, tol, fits, coarse: Arc::clone(&self.coarse), geometry: Arc::clone(&self.geometry), index: Arc::clone(&self.index), fit_errors }
     }
 }

@@ -13,16 +13,21 @@
 //! segment's sites differ from those its entries were made with in anything but the kink
 //! allowances, the entries are made again.
 
+use serde::{Deserialize, Serialize};
+
+use crate::io::error::Error;
 use crate::molds::{Motion, Shape};
 use crate::problem::Problem;
 
 use super::accept::{interior_ratio, ratio, sample_distance, sample_errors, SegmentSites};
 use super::candidates::{Candidate, SegmentFits};
 use super::prepared::Prepared;
+use super::stages::{Cover, Done, Job, Mapper};
+use super::Progress;
 
 /// A registration's errors as kept.
-#[derive(Debug, Clone)]
-enum Errors {
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum Errors {
     /// Its divergence or deviation ratio is over 1: it fails at any kink limit.
     Dead,
     /// Judged with an early stop at a kink ratio over 1: measured in full when judged again.
@@ -126,25 +131,58 @@ fn from_kept(sites: &SegmentSites, e: &Errors) -> Result<Option<f64>, ()> {
     }
 }
 
+/// Some of a candidate's registrations, to judge at a threshold share for the first time (an
+/// item of the `judge` map stage, [`Job::Judge`]): a candidate with many covers is judged in
+/// several pieces, so that the map stage's chunks even out.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JudgeItem {
+    pub shape: Shape,
+    pub covers: Vec<Cover>,
+}
+
+/// A piece judged: the covers it keeps (with their badness there) and every cover's errors.
+pub type Judged = (Vec<Cover>, Vec<Errors>);
+
+/// Covers per [`JudgeItem`].
+const PIECE: usize = 32;
+
+/// Judges `item` at `prep`'s thresholds with nothing kept, as [`judge_one`] does.
+pub fn judge_piece(problem: &Problem, prep: &Prepared, item: &JudgeItem) -> Judged {
+    judge_covers(problem, prep, &item.shape, &item.covers)
+}
+
+/// `covers` of a mold of `shape` judged at `prep`'s thresholds with nothing kept.
+fn judge_covers(problem: &Problem, prep: &Prepared, shape: &Shape, covers: &[Cover]) -> Judged {
+    let mut kept = Vec::new();
+    let mut errors = Vec::with_capacity(covers.len());
+    for (f, m, _) in covers {
+        let (b, e) = measure(problem, *f, &prep.sites[*f], shape, m, false);
+        errors.push(e);
+        if let Some(b) = b {
+            kept.push((*f, *m, b));
+        }
+    }
+    (kept, errors)
+}
+
 /// Candidate `c` with only the pairs it covers at `prep`'s thresholds (None if none), and
 /// what to keep of it: its errors (`kept`: those of an earlier judging at these sites, of which
 /// only the covers measured again change, as (cover, errors)).
 fn judge_one(problem: &Problem, prep: &Prepared, c: &Candidate, kept: Option<&[Errors]>) -> (Option<Candidate>, Keep) {
-    let mut keep = match kept {
-        Some(_) => Keep::Patch(Vec::new()),
-        None => Keep::All(Vec::with_capacity(c.covers.len())),
+    let judged = |covers: Vec<Cover>| (!covers.is_empty()).then(|| Candidate { covers, shape: c.shape.clone(), ..*c });
+    let Some(kept) = kept else {
+        let (covers, errors) = judge_covers(problem, prep, &c.shape, &c.covers);
+        return (judged(covers), Keep::All(errors));
     };
+    let mut patch = Vec::new();
     let mut covers = Vec::new();
     for (j, (f, m, _)) in c.covers.iter().enumerate() {
         let sites = &prep.sites[*f];
-        let b = match kept.map(|k| from_kept(sites, &k[j])) {
-            Some(Ok(b)) => b,
-            again => {
-                let (b, e) = measure(problem, *f, sites, &c.shape, m, again.is_some());
-                match &mut keep {
-                    Keep::All(all) => all.push(e),
-                    Keep::Patch(p) => p.push((j, e)),
-                }
+        let b = match from_kept(sites, &kept[j]) {
+            Ok(b) => b,
+            Err(()) => {
+                let (b, e) = measure(problem, *f, sites, &c.shape, m, true);
+                patch.push((j, e));
                 b
             }
         };
@@ -152,7 +190,7 @@ fn judge_one(problem: &Problem, prep: &Prepared, c: &Candidate, kept: Option<&[E
             covers.push((*f, *m, b));
         }
     }
-    ((!covers.is_empty()).then(|| Candidate { covers, ..c.clone() }), keep)
+    (judged(covers), Keep::Patch(patch))
 }
 
 /// What a judging leaves of a candidate's errors: all of them, or the covers measured again.
@@ -162,9 +200,9 @@ enum Keep {
 }
 
 impl Rejudge {
-    /// Judges `cands[from..]` at `prep`'s thresholds: each candidate with only the pairs it
-    /// covers there (None where none), in order. Keeps what it measured for the next time.
-    pub fn judge(&mut self, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize) -> Vec<Option<Candidate>> {
+    /// The kept errors at `prep`'s share, for a list of `len` candidates (made afresh where the
+    /// sites changed apart from the kink allowances).
+    fn entry(&mut self, prep: &Prepared, len: usize) -> &mut AtShare {
         let share = prep.tol.share.to_bits();
         let at = match self.shares.iter().position(|s| s.share == share) {
             Some(i) => i,
@@ -178,9 +216,16 @@ impl Rejudge {
             self.shares[at] = AtShare { share, sites: prep.sites.iter().map(SiteKey::of).collect(), errors: Vec::new() };
         }
         let entry = &mut self.shares[at];
-        if entry.errors.len() < cands.len() {
-            entry.errors.resize(cands.len(), None);
+        if entry.errors.len() < len {
+            entry.errors.resize(len, None);
         }
+        entry
+    }
+
+    /// Judges `cands[from..]` at `prep`'s thresholds: each candidate with only the pairs it
+    /// covers there (None where none), in order. Keeps what it measured for the next time.
+    pub fn judge(&mut self, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize) -> Vec<Option<Candidate>> {
+        let entry = self.entry(prep, cands.len());
         let errors = &entry.errors;
         let judged = crate::par::map_range(from..cands.len(), |i| judge_one(problem, prep, &cands[i], errors[i].as_deref()));
         let mut out = Vec::with_capacity(judged.len());
@@ -193,6 +238,39 @@ impl Rejudge {
             out.push(c);
         }
         out
+    }
+
+    /// [`Rejudge::judge`] with the candidates judged for the first time at this share on
+    /// `mapper`, in pieces of at most [`PIECE`] covers ([`Job::Judge`]); the same judging, and
+    /// the same errors kept. Candidates with kept errors (a warm re-solve) are judged here from
+    /// them, by arithmetic.
+    #[allow(clippy::too_many_arguments)]
+    pub async fn judge_on(&mut self, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize, mapper: &dyn Mapper, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Vec<Option<Candidate>>, Error> {
+        if self.entry(prep, cands.len()).errors[from..].iter().any(Option::is_some) {
+            return Ok(self.judge(problem, prep, cands, from));
+        }
+        let mut items = Vec::new();
+        let mut pieces = Vec::with_capacity(cands.len() - from);
+        for c in &cands[from..] {
+            let before = items.len();
+            items.extend(c.covers.chunks(PIECE).map(|part| JudgeItem { shape: c.shape.clone(), covers: part.to_vec() }));
+            pieces.push(items.len() - before);
+        }
+        let job = Job::Judge { share: prep.tol.share, items };
+        let Done::Judge(judged) = mapper.map(problem, Some(prep), job, progress, span).await? else { unreachable!("a judge job returns judged pieces") };
+        let mut judged = judged.into_iter();
+        let entry = self.entry(prep, cands.len());
+        let mut out = Vec::with_capacity(pieces.len());
+        for ((i, c), n) in (from..).zip(&cands[from..]).zip(pieces) {
+            let (mut covers, mut errors) = (Vec::new(), Vec::with_capacity(c.covers.len()));
+            for (kept, e) in judged.by_ref().take(n) {
+                covers.extend(kept);
+                errors.extend(e);
+            }
+            entry.errors[i] = Some(errors);
+            out.push((!covers.is_empty()).then(|| Candidate { covers, shape: c.shape.clone(), ..*c }));
+        }
+        Ok(out)
     }
 }
 
@@ -389,6 +467,49 @@ mod tests {
             }
             // With importance the limits come from its range, not from the threshold.
             assert!(per_kink[0] > 0 && (per_kink.iter().min() < per_kink.iter().max()) == varies, "pairs kept per kink limit: {per_kink:?}");
+        }
+    }
+
+    /// The first judging as a map stage, in pieces of candidates (`judge_on`), gives what
+    /// judging here gives, and keeps the same errors: judged again at other kink limits from
+    /// them, both give the same again.
+    #[test]
+    fn judging_on_a_mapper_equals_judging_here() {
+        let mut problem = Problem::from_project(&crate::datasets::grid::project(100)).unwrap();
+        let types = enabled_types(&problem);
+        let fits: Vec<_> = (0..problem.segments.len()).map(|f| segment_fits(&problem, &types, f)).collect();
+        let prep = Prepared::assemble(&problem, types.clone(), fits.clone(), 0.49);
+        // Per type, one candidate of the first segment's own fit over every segment's own
+        // placement (more covers than a piece holds; most fail), and each segment's own fit.
+        let mut cands = Vec::new();
+        for ti in 0..types.len() {
+            let Some(first) = fits.iter().find_map(|f| f.fits[ti].as_ref()) else { continue };
+            let covers: Vec<Cover> = fits.iter().enumerate().filter_map(|(f, sf)| Some((f, sf.fits[ti].as_ref()?.motion, 0.0))).collect();
+            assert!(covers.len() > PIECE);
+            cands.push(Candidate { shape: first.shape.clone(), type_index: ti, sig: [0.0; 6], covers });
+            cands.extend(fits.iter().enumerate().filter_map(|(f, sf)| {
+                let own = sf.fits[ti].as_ref()?;
+                Some(Candidate { shape: own.shape.clone(), type_index: ti, sig: sf.sigs[ti], covers: vec![(f, own.motion, 0.0)] })
+            }));
+        }
+        let key = |v: &[Option<Candidate>]| -> Vec<Option<Vec<(usize, u64)>>> {
+            v.iter().map(|c| c.as_ref().map(|c| c.covers.iter().map(|(f, _, b)| (*f, b.to_bits())).collect())).collect()
+        };
+        let (mut here, mut mapped) = (Rejudge::default(), Rejudge::default());
+        // Judged in two calls (the second from where the first ended, as after a refit round).
+        let split = cands.len() / 2;
+        let mut covering = 0;
+        for (from, to) in [(0, split), (split, cands.len())] {
+            let want = here.judge(&problem, &prep, &cands[..to], from);
+            let got = crate::par::block_on(mapped.judge_on(&problem, &prep, &cands[..to], from, &crate::solve::stages::Local, &mut crate::solve::NoProgress, (0.0, 1.0))).unwrap();
+            assert_eq!(key(&got), key(&want), "judged from candidate {from}");
+            covering += want.iter().flatten().count();
+        }
+        assert!(covering > 0, "some candidates cover segments");
+        for kink in [0.3, 2.0] {
+            problem.set_kink_deg(kink).unwrap();
+            let at = prep.with_share(&problem, 0.49);
+            assert_eq!(key(&mapped.judge(&problem, &at, &cands, 0)), key(&here.judge(&problem, &at, &cands, 0)), "kink {kink}");
         }
     }
 }

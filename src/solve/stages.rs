@@ -1,5 +1,6 @@
 //! The solver's map stages: work that is independent per item — every segment's local fits,
-//! every candidate mold's coverage registrations, every shared-refit trial — and needs only
+//! every candidate mold's coverage registrations, every shared-refit trial, the first judging
+//! of registrations at a threshold share — and needs only
 //! the problem, the prepared fits at a threshold share and the item itself. A [`Job`] holds a
 //! stage's items; a [`Mapper`] runs it and returns the results in item order. [`Local`] maps
 //! the items on this process's threads (`par`: rayon natively, sequential in wasm); the page's
@@ -22,6 +23,7 @@ use crate::problem::Problem;
 
 use super::candidates::{coverage, segment_fits, Candidate, SegmentFits};
 use super::prepared::Prepared;
+use super::rejudge::{judge_piece, JudgeItem, Judged};
 use super::Progress;
 
 /// A candidate mold to register: its type index, shape, signature and the anchor frame its
@@ -56,6 +58,8 @@ pub enum Job {
     Coverage { share: f64, radius: f64, max_pairs: usize, trial_ok: f64, items: Vec<CoverItem> },
     /// Each trial refitted and registered at the fits prepared at `share`.
     Refit { share: f64, radius: f64, max_pairs: usize, items: Vec<RefitItem> },
+    /// Pieces of registered candidates judged at the sites prepared at `share` (`rejudge`).
+    Judge { share: f64, items: Vec<JudgeItem> },
 }
 
 /// A job's results, in item order.
@@ -64,6 +68,7 @@ pub enum Done {
     Fits(Vec<SegmentFits>),
     Coverage(Vec<Vec<Cover>>),
     Refit(Vec<Option<Candidate>>),
+    Judge(Vec<Judged>),
 }
 
 impl Job {
@@ -72,6 +77,7 @@ impl Job {
             Job::Fits { segments, .. } => segments.len(),
             Job::Coverage { items, .. } => items.len(),
             Job::Refit { items, .. } => items.len(),
+            Job::Judge { items, .. } => items.len(),
         }
     }
 
@@ -85,6 +91,7 @@ impl Job {
             Job::Fits { .. } => "fit",
             Job::Coverage { .. } => "register",
             Job::Refit { .. } => "refit",
+            Job::Judge { .. } => "judge",
         }
     }
 
@@ -92,7 +99,7 @@ impl Job {
     pub fn share(&self) -> Option<f64> {
         match self {
             Job::Fits { .. } => None,
-            Job::Coverage { share, .. } | Job::Refit { share, .. } => Some(*share),
+            Job::Coverage { share, .. } | Job::Refit { share, .. } | Job::Judge { share, .. } => Some(*share),
         }
     }
 
@@ -104,6 +111,7 @@ impl Job {
             Job::Fits { .. } => 64,
             Job::Coverage { .. } => 32,
             Job::Refit { items, .. } => items.len().max(1),
+            Job::Judge { .. } => 8,
         }
     }
 
@@ -121,6 +129,7 @@ impl Job {
                 share: *share, radius: *radius, max_pairs: *max_pairs,
                 items: pick(items.len()).map(|i| items[i].clone()).collect(),
             },
+            Job::Judge { share, items } => Job::Judge { share: *share, items: pick(items.len()).map(|i| items[i].clone()).collect() },
         }
     }
 
@@ -140,6 +149,10 @@ impl Job {
             Job::Refit { radius, max_pairs, items, .. } => {
                 let prep = need()?;
                 Done::Refit(crate::par::map_range(range, |i| super::depot::refit_trial(problem, prep, *radius, *max_pairs, &items[i])))
+            }
+            Job::Judge { items, .. } => {
+                let prep = need()?;
+                Done::Judge(crate::par::map_range(range, |i| judge_piece(problem, prep, &items[i])))
             }
         })
     }
@@ -168,6 +181,7 @@ impl Done {
             Done::Fits(v) => v.len(),
             Done::Coverage(v) => v.len(),
             Done::Refit(v) => v.len(),
+            Done::Judge(v) => v.len(),
         }
     }
 
@@ -217,6 +231,7 @@ impl Done {
             Job::Fits { .. } => gather!(Fits),
             Job::Coverage { .. } => gather!(Coverage),
             Job::Refit { .. } => gather!(Refit),
+            Job::Judge { .. } => gather!(Judge),
         })
     }
 

@@ -107,15 +107,16 @@ impl Session {
         Ok(())
     }
 
-    /// A helper: keeps the fits of a solve (`bytes`, a [`Context`]) and assembles them at the
-    /// first of `shares` on the current problem, ahead of the jobs that need it (at the others
-    /// when a job needs them: from the first, at the cost of the sites alone).
+    /// A helper: keeps the fits of a solve (`bytes`, a [`Context`]) and prepares them at each
+    /// of `shares` on the current problem, ahead of the jobs that need them: assembled at the
+    /// first, from which the others take the cost of the sites alone. The solving worker does
+    /// the same meanwhile (its own assembly, then the share its first registrations need).
     pub fn shard_context(&mut self, bytes: &[u8], shares: &[f64]) -> Result<(), JsError> {
         let id = crate::io::frontier::fnv1a64(bytes);
         if self.shards.context.as_ref().is_none_or(|(have, _)| *have != id) {
             self.shards.context = Some((id, Context::decode(bytes).map_err(err)?));
         }
-        if let Some(&s) = shares.first() {
+        for &s in shares {
             self.prepared_at(id, s)?;
         }
         Ok(())
