@@ -316,15 +316,10 @@ impl Problem {
             let eyes = eye_points(&imp.paths, imp.eye_height);
             let (lo, hi) = self.surface.bounds();
             let scale = (hi - lo).length().max(1e-9);
-            let centres: Vec<DVec3> = self.segments.iter().map(|s| s.fan.centre).collect();
             let surface = &self.surface;
-            let layout = &self.layout;
+            // F's normal seen from the edge's first segment (`SeamSite::side_normals`).
             self.edges.iter().map(|site| {
-                let f = layout.edges[site.edge].faces[0] as usize;
-                site.curve_points.iter().map(|&c| {
-                    let n = crate::geom::sampling::normal_on_side(surface, c, centres[f]);
-                    visibility(surface, &occluders, &eyes, c, n, scale)
-                }).collect()
+                site.curve_points.iter().zip(&site.side_normals[0]).map(|(&c, &n)| visibility(surface, &occluders, &eyes, c, n, scale)).collect()
             }).collect()
         };
         self.kink_limits = Some(values.iter().map(|v| v.iter().map(|&i| kink_limit(i, kmin, kmax)).collect()).collect());

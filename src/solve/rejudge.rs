@@ -169,7 +169,7 @@ fn judge_covers(problem: &Problem, prep: &Prepared, shape: &Shape, covers: &[Cov
 /// what to keep of it: its errors (`kept`: those of an earlier judging at these sites, of which
 /// only the covers measured again change, as (cover, errors)).
 fn judge_one(problem: &Problem, prep: &Prepared, c: &Candidate, kept: Option<&[Errors]>) -> (Option<Candidate>, Keep) {
-    let judged = |covers: Vec<Cover>| (!covers.is_empty()).then(|| Candidate { covers, shape: c.shape.clone(), ..*c });
+    let judged = |covers: Vec<Cover>| with_covers(c, covers);
     let Some(kept) = kept else {
         let (covers, errors) = judge_covers(problem, prep, &c.shape, &c.covers);
         return (judged(covers), Keep::All(errors));
@@ -191,6 +191,11 @@ fn judge_one(problem: &Problem, prep: &Prepared, c: &Candidate, kept: Option<&[E
         }
     }
     (judged(covers), Keep::Patch(patch))
+}
+
+/// Candidate `c` with only `covers` (those it keeps at a share), None without any.
+fn with_covers(c: &Candidate, covers: Vec<Cover>) -> Option<Candidate> {
+    (!covers.is_empty()).then(|| Candidate { covers, shape: c.shape.clone(), ..*c })
 }
 
 /// What a judging leaves of a candidate's errors: all of them, or the covers measured again.
@@ -225,19 +230,7 @@ impl Rejudge {
     /// Judges `cands[from..]` at `prep`'s thresholds: each candidate with only the pairs it
     /// covers there (None where none), in order. Keeps what it measured for the next time.
     pub fn judge(&mut self, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize) -> Vec<Option<Candidate>> {
-        let entry = self.entry(prep, cands.len());
-        let errors = &entry.errors;
-        let judged = crate::par::map_range(from..cands.len(), |i| judge_one(problem, prep, &cands[i], errors[i].as_deref()));
-        let mut out = Vec::with_capacity(judged.len());
-        for (i, (c, keep)) in (from..).zip(judged) {
-            match (keep, &mut entry.errors[i]) {
-                (Keep::Patch(p), Some(kept)) => p.into_iter().for_each(|(j, e)| kept[j] = e),
-                (Keep::All(all), slot) => *slot = Some(all),
-                (Keep::Patch(_), None) => unreachable!("a patch only of kept errors"),
-            }
-            out.push(c);
-        }
-        out
+        judge_at(self.entry(prep, cands.len()), problem, prep, cands, from)
     }
 
     /// [`Rejudge::judge`] with the candidates judged for the first time at this share on
@@ -246,8 +239,9 @@ impl Rejudge {
     /// them, by arithmetic.
     #[allow(clippy::too_many_arguments)]
     pub async fn judge_on(&mut self, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize, mapper: &dyn Mapper, progress: &mut dyn Progress, span: (f64, f64)) -> Result<Vec<Option<Candidate>>, Error> {
-        if self.entry(prep, cands.len()).errors[from..].iter().any(Option::is_some) {
-            return Ok(self.judge(problem, prep, cands, from));
+        let entry = self.entry(prep, cands.len());
+        if entry.errors[from..].iter().any(Option::is_some) {
+            return Ok(judge_at(entry, problem, prep, cands, from));
         }
         let mut items = Vec::new();
         let mut pieces = Vec::with_capacity(cands.len() - from);
@@ -259,7 +253,6 @@ impl Rejudge {
         let job = Job::Judge { share: prep.tol.share, items };
         let Done::Judge(judged) = mapper.map(problem, Some(prep), job, progress, span).await? else { unreachable!("a judge job returns judged pieces") };
         let mut judged = judged.into_iter();
-        let entry = self.entry(prep, cands.len());
         let mut out = Vec::with_capacity(pieces.len());
         for ((i, c), n) in (from..).zip(&cands[from..]).zip(pieces) {
             let (mut covers, mut errors) = (Vec::new(), Vec::with_capacity(c.covers.len()));
@@ -268,10 +261,26 @@ impl Rejudge {
                 errors.extend(e);
             }
             entry.errors[i] = Some(errors);
-            out.push((!covers.is_empty()).then(|| Candidate { covers, shape: c.shape.clone(), ..*c }));
+            out.push(with_covers(c, covers));
         }
         Ok(out)
     }
+}
+
+/// [`Rejudge::judge`] with the kept errors `entry` of `prep`'s share.
+fn judge_at(entry: &mut AtShare, problem: &Problem, prep: &Prepared, cands: &[Candidate], from: usize) -> Vec<Option<Candidate>> {
+    let errors = &entry.errors;
+    let judged = crate::par::map_range(from..cands.len(), |i| judge_one(problem, prep, &cands[i], errors[i].as_deref()));
+    let mut out = Vec::with_capacity(judged.len());
+    for (i, (c, keep)) in (from..).zip(judged) {
+        match (keep, &mut entry.errors[i]) {
+            (Keep::Patch(p), Some(kept)) => p.into_iter().for_each(|(j, e)| kept[j] = e),
+            (Keep::All(all), slot) => *slot = Some(all),
+            (Keep::Patch(_), None) => unreachable!("a patch only of kept errors"),
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// Every own fit's errors, for rating the fits again at other kink limits or another threshold
