@@ -4,7 +4,9 @@
 // compiler threads, the page's main thread, the GPU process (which rasterises on the CPU here:
 // SwiftShader) and the rest, against the wall time × cores; then, once the page has settled,
 // the GPU process's CPU per frame of the shown result (five frames drawn one after another,
-// until the GPU process is idle again). Prints `# ` lines; medians over --runs loads.
+// until the GPU process is idle again), and the CPU seconds per group of a warm re-solve
+// after a kink change (kink × 1.5), from `solve()` to its result on screen (the page's
+// `paneling:shown`). Prints `# ` lines; medians over --runs loads.
 //
 //   node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]
 //
@@ -106,7 +108,19 @@ async function once(browser, srv, o) {
       last = now;
     }
     const canvas = await page.evaluate(() => { const c = window.paneling._view().canvas; return `${c.width}×${c.height}`; });
-    return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas };
+    // The warm re-solve, on the settled page.
+    await page.waitForTimeout(500);
+    const kink = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
+    const w0 = threads();
+    const warmWall = await page.evaluate(async (k) => {
+      const t0 = performance.now();
+      let shown = null;
+      document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
+      await window.paneling.solve({ kink_deg: k });
+      return (shown ?? performance.now() - t0) / 1000;
+    }, kink * 1.5);
+    const w1 = threads();
+    return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall, warm: spent(w0, w1) };
   } finally {
     await context.close();
   }
@@ -126,7 +140,8 @@ async function main() {
       const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
       console.log(`# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
         Object.entries(x.cpu).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ') +
-        `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s`);
+        `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s` +
+        `; a warm re-solve ${x.warmWall.toFixed(2)} s on screen, CPU s ` + Object.entries(x.warm).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', '));
     }
   } finally {
     await browser.close();
@@ -136,6 +151,9 @@ async function main() {
   console.log(`# medians of ${runs.length}: first paneling ${median(runs.map((x) => x.wall)).toFixed(2)} s; CPU s ` +
     groups.map((g) => `${g} ${median(runs.map((x) => x.cpu[g] ?? 0)).toFixed(2)}`).join(', ') +
     `; GPU process per frame ${median(runs.map((x) => x.frame)).toFixed(2)} CPU s`);
+  const warmGroups = [...new Set(runs.flatMap((x) => Object.keys(x.warm)))];
+  console.log(`# warm re-solve (kink × 1.5), medians of ${runs.length}: ${median(runs.map((x) => x.warmWall)).toFixed(2)} s on screen; CPU s ` +
+    warmGroups.map((g) => `${g} ${median(runs.map((x) => x.warm[g] ?? 0)).toFixed(2)}`).join(', '));
 }
 
 main().catch((e) => { console.error(e.message ?? e); process.exit(1); });
