@@ -109,7 +109,7 @@ impl Session {
                 None => self.warm = Some(Warm::with_known(problem, vec![k])),
             }
         }
-        let (out, sol) = reply(&p, problem, sol)?;
+        let (out, sol) = reply(&p, problem, sol, &mut self.deviations)?;
         self.solved = Some((p, sol));
         Ok(out)
     }

@@ -8,7 +8,8 @@
 //! segment's side of F). Per-vertex scalar fields for the heat maps are
 //! interpolated (inverse-distance weights) from the seam samples of the vertex's own panel —
 //! importance from the per-sample kink limits — except deviation, which is measured at every
-//! vertex against the reference surface.
+//! vertex against the reference surface (and taken from the last geometry of the same input
+//! where a segment's panel mesh is the same, bit for bit: [`DeviationCache`]).
 
 use glam::DVec3;
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
@@ -27,6 +28,8 @@ pub struct RenderGeometry {
     /// Seconds [`build`] spent per part (seam samples, panel meshes and their fields, the
     /// reference surface), for the worker's timing report; not sent to the renderer.
     pub timing: Vec<(&'static str, f64)>,
+    /// Panels whose vertices' deviations came from the [`DeviationCache`] (not sent either).
+    pub reused: usize,
     pub centre: [f64; 3],
     pub radius: f64,
     /// xyz per vertex, relative to `centre`.
@@ -70,6 +73,44 @@ fn push3(v: &mut Vec<f32>, p: DVec3) {
     v.extend_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
 }
 
+/// The deviation at every vertex of the panel meshes last drawn for the loaded input, per
+/// segment. A panel whose mesh comes out bit for bit as before takes its deviations from here
+/// instead of a closest-point query against F per vertex, the bulk of [`build`]'s time: after
+/// a kink change on `facade`, 147 of the 400 meshes are unchanged (`tests/node/determinism`),
+/// and neighbouring frontier points shown one after another share panels too. The values are
+/// the ones measuring again would give, so the geometry is the same either way. Held by the
+/// worker's session and emptied when it loads another input.
+#[derive(Default)]
+pub struct DeviationCache {
+    /// Model units per millimetre of the deviations kept (a deviation is F's distance in mm).
+    mm: f64,
+    /// Per segment: its panel mesh's vertices and their deviation (mm).
+    by_segment: Vec<Option<(Vec<DVec3>, Vec<f32>)>>,
+}
+
+impl DeviationCache {
+    /// The deviation (mm) at each vertex of `positions`, the mesh of `segment`'s panel: from
+    /// the cache where that mesh is the one measured before, else measured (and kept).
+    /// The flag says whether they came from the cache.
+    fn deviations(&mut self, problem: &Problem, segment: usize, positions: &[DVec3]) -> (Vec<f32>, bool) {
+        let mm = problem.mm();
+        if self.mm.to_bits() != mm.to_bits() || self.by_segment.len() != problem.segments.len() {
+            *self = DeviationCache { mm, by_segment: vec![None; problem.segments.len()] };
+        }
+        let measure = || positions.iter().map(|v| (problem.surface.distance(*v) / mm) as f32).collect::<Vec<f32>>();
+        let Some(slot) = self.by_segment.get_mut(segment) else { return (measure(), false) };
+        let bits = |a: &[DVec3]| a.iter().flat_map(|p| p.to_array()).map(f64::to_bits).collect::<Vec<u64>>();
+        match slot {
+            Some((kept, dev)) if kept.len() == positions.len() && bits(kept) == bits(positions) => (dev.clone(), true),
+            _ => {
+                let dev = measure();
+                *slot = Some((positions.to_vec(), dev.clone()));
+                (dev, false)
+            }
+        }
+    }
+}
+
 /// A seam sample for interpolation: where it is and its values.
 struct Sample {
     at: DVec3,
@@ -91,8 +132,9 @@ fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) ->
     if w > 0.0 { (s / w) as f32 } else { 0.0 }
 }
 
-/// Builds the render geometry of `sol`, solved from `problem` (built from `project`).
-pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeometry {
+/// Builds the render geometry of `sol`, solved from `problem` (built from `project`); the
+/// vertices' deviations come through `deviations` (the session's, for this input).
+pub fn build(project: &Project, problem: &Problem, sol: &Solution, deviations: &mut DeviationCache) -> RenderGeometry {
     let clock = Stopwatch::start();
     let report = &sol.report;
     let panels: &[PanelMesh] = &sol.panel_meshes;
@@ -134,13 +176,16 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution) -> RenderGeom
     for (pid, m) in panels.iter().enumerate() {
         let base = (g.positions.len() / 3) as u32;
         let own: Vec<&Sample> = samples[pid].iter().collect();
+        let segment = sol.paneling.panels.get(pid).map_or(usize::MAX, |p| p.segment);
+        let (d, reused) = deviations.deviations(problem, segment, &m.positions);
+        dev.extend(d);
+        g.reused += reused as usize;
         for (v, n) in m.positions.iter().zip(&normals[pid]) {
             push3(&mut g.positions, *v - c);
             push3(&mut g.normals, *n);
             div.push(idw(&own, *v, |s| Some(s.divergence)));
             kink.push(idw(&own, *v, |s| s.kink));
             imp.push(idw(&own, *v, |s| Some(s.importance)));
-            dev.push((problem.surface.distance(*v) / mm) as f32);
         }
         for t in &m.triangles {
             g.indices.extend(t.iter().map(|i| base + i));

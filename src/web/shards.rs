@@ -83,7 +83,7 @@ impl Session {
         }
         let sol = solution.ok_or_else(|| err("finish_solve: the task was not solved"))?;
         let problem = &self.problem.as_ref().ok_or_else(|| err("finish_solve: the task lost its problem"))?.1;
-        let (out, sol) = reply(&project, problem, sol)?;
+        let (out, sol) = reply(&project, problem, sol, &mut self.deviations)?;
         let split = Object::new();
         Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped)).ok();
         Reflect::set(&out, &"split".into(), &split).ok();

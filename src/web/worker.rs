@@ -96,6 +96,8 @@ pub struct Session {
     pub(super) problem: Option<(Project, Problem)>,
     /// As a helper of another worker's solve: its fits and the fits prepared from them.
     pub(super) shards: super::shards::ShardState,
+    /// The deviations at the vertices of the panel meshes last drawn (render geometry).
+    pub(super) deviations: geometry::DeviationCache,
 }
 
 pub(super) fn err(msg: impl std::fmt::Display) -> JsError {
@@ -122,7 +124,7 @@ impl Session {
     #[wasm_bindgen(constructor)]
     pub fn new() -> Session {
         Session { project: None, name: String::new(), source: String::new(), message: String::new(),
-            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None, problem: None, shards: Default::default() }
+            files: (String::new(), String::new()), pending: Vec::new(), solved: None, warm: None, problem: None, shards: Default::default(), deviations: Default::default() }
     }
 
     /// Loads a built-in example: `facade`, `tower`, `library`, or `gridN`, the generated
@@ -185,7 +187,7 @@ impl Session {
         super::frontier::add_candidates(&mut self.problem, &p, state, candidates)?;
         let (problem, sol) = solve_project(&mut self.problem, &p, &mut pr, state)?;
         api::Progress::report(&mut pr, "render geometry", 0.0);
-        let (out, sol) = reply(&p, problem, sol)?;
+        let (out, sol) = reply(&p, problem, sol, &mut self.deviations)?;
         self.solved = Some((p, sol));
         Ok(out)
     }
@@ -279,9 +281,9 @@ impl Session {
 /// The reply of a solve (and of showing a stored paneling): `{report, slim, seams, geometry,
 /// after, paneling}` (see [`Session::solve`]; `paneling`: the stored paneling's JSON, for the
 /// page's cache of known panelings).
-pub(super) fn reply(p: &Project, problem: &Problem, mut sol: Solution) -> Result<(Object, Solution), JsError> {
+pub(super) fn reply(p: &Project, problem: &Problem, mut sol: Solution, deviations: &mut geometry::DeviationCache) -> Result<(Object, Solution), JsError> {
     let after = Stopwatch::start();
-    let g = geometry::build(p, problem, &sol);
+    let g = geometry::build(p, problem, &sol, deviations);
     let geometry_s = after.seconds();
     let out = Object::new();
     // The full report as UTF-8 bytes (transferred, parsed by the page only when asked for),
@@ -309,6 +311,7 @@ pub(super) fn reply(p: &Project, problem: &Problem, mut sol: Solution) -> Result
     for (k, v) in &g.timing {
         Reflect::set(&timing, &format!("geometry_{k}").into(), &JsValue::from_f64(*v)).ok();
     }
+    Reflect::set(&timing, &"geometry_reused_panels".into(), &JsValue::from_f64(g.reused as f64)).ok();
     Reflect::set(&out, &"after".into(), &timing).ok();
     Ok((out, sol))
 }
@@ -393,6 +396,7 @@ impl Session {
         self.warm = None;
         self.problem = None;
         self.shards = Default::default();
+        self.deviations = Default::default();
     }
 
     fn summary(&self) -> String {

@@ -67,7 +67,7 @@ for (const backend of BACKENDS) {
         const rep = await page.evaluate(() => window.paneling.report());
         const workerMs = (await page.evaluate(() => window.paneling.metrics().solves)).at(-1);
         const after = (await page.evaluate(() => window.paneling.metrics().after)).at(-1);
-        const afterText = (a) => (a ? `; after the solver: render geometry ${a.geometry.toFixed(3)} s (seam samples ${a.geometry_seams?.toFixed(3)}, panel meshes ${a.geometry_panels?.toFixed(3)}, surface ${a.geometry_surface?.toFixed(3)}), report JSON ${a.serialise.toFixed(3)} s, typed arrays ${a.typed_arrays.toFixed(3)} s` : '');
+        const afterText = (a) => (a ? `; after the solver: render geometry ${a.geometry.toFixed(3)} s (seam samples ${a.geometry_seams?.toFixed(3)}, panel meshes ${a.geometry_panels?.toFixed(3)}, surface ${a.geometry_surface?.toFixed(3)}; ${a.geometry_reused_panels} panels' deviations re-used), report JSON ${a.serialise.toFixed(3)} s, typed arrays ${a.typed_arrays.toFixed(3)} s` : '');
         console.log(`# ${backend} ${name}: the worker's solve ${(workerMs / 1000).toFixed(2)} s, of which the solver's stages ${rep.seconds.total.toFixed(2)} s ` +
           `(${Object.entries(rep.seconds).filter(([k]) => k !== 'total').map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ')})${afterText(after)}`);
         assert.ok(after && after.geometry >= 0 && after.serialise >= 0, 'the worker reports its time after the solver');

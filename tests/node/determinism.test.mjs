@@ -124,3 +124,44 @@ test('facade: the built-in example is the same project, and solves to the same r
   assert.ok(nat.molds.length > 10, 'several molds of several types');
   assertSame(nat, web, 'facade');
 });
+
+test('render geometry: a re-solve takes unchanged panels\' deviations from the last geometry, equal to measuring them again', (t) => {
+  const bits = (a) => Buffer.from(a.buffer, a.byteOffset, a.byteLength).toString('base64');
+  const s = new env.wasm.Session();
+  const fresh = new env.wasm.Session();
+  try {
+    s.load_example('facade');
+    const cold = s.solve('{}', () => {});
+    const kink = JSON.parse(new TextDecoder().decode(cold.report)).thresholds.kink_deg;
+    const options = JSON.stringify({ kink_deg: kink * 1.5, warm: true });
+    const warm = s.solve(options, () => {});
+    // The same paneling shown by a session that has drawn nothing yet: every deviation measured.
+    fresh.load_example('facade');
+    const shown = fresh.show_paneling(warm.paneling, options);
+    const [a, b] = [warm.geometry, shown.geometry];
+    assert.equal(bits(a.positions), bits(b.positions), 'the same panel meshes');
+    assert.equal(a.fields.deviation.length, a.positions.length / 3);
+    assert.equal(bits(a.fields.deviation), bits(b.fields.deviation), 'the same deviations, bit for bit');
+    // Some of the warm result's panels are the cold one's (the cache has something to give):
+    // their vertices match, to f32 rounding of the positions relative to each result's centre.
+    const meshes = (g) => {
+      const by = new Map();
+      for (let t = 0; t < g.triPanel.length; t++) for (let k = 0; k < 3; k++) {
+        const i = g.indices[3 * t + k];
+        const key = g.triPanel[t];
+        if (!by.has(key)) by.set(key, new Set());
+        by.get(key).add(i);
+      }
+      return new Set([...by.values()].map((v) => [...v].sort((x, y) => x - y).map((i) => [0, 1, 2].map((c) => (g.positions[3 * i + c] + g.centre[c]).toFixed(4)).join()).join(';')));
+    };
+    const before = meshes(cold.geometry);
+    const kept = [...meshes(a)].filter((m) => before.has(m)).length;
+    assert.ok(kept > 100, `some panels are unchanged by the kink change (${kept})`);
+    assert.equal(shown.after.geometry_reused_panels, 0, 'a fresh session measures every panel');
+    assert.ok(warm.after.geometry_reused_panels >= kept, `every unchanged panel's deviations re-used (${warm.after.geometry_reused_panels} of ${kept})`);
+    t.diagnostic(`facade after a kink change to ${kink * 1.5}°: ${warm.after.geometry_reused_panels} of 400 panels' deviations re-used; render geometry ${(warm.after.geometry * 1000).toFixed(1)} ms, the same paneling drawn afresh ${(shown.after.geometry * 1000).toFixed(1)} ms`);
+  } finally {
+    s.free();
+    fresh.free();
+  }
+});
