@@ -89,25 +89,28 @@ pub struct DeviationCache {
 }
 
 impl DeviationCache {
-    /// The deviation (mm) at each vertex of `positions`, the mesh of `segment`'s panel: from
-    /// the cache where that mesh is the one measured before, else measured (and kept).
-    /// The flag says whether they came from the cache.
-    fn deviations(&mut self, problem: &Problem, segment: usize, positions: &[DVec3]) -> (Vec<f32>, bool) {
+    /// Appends to `out` the deviation (mm) at each vertex of `positions`, the mesh of
+    /// `segment`'s panel: from the cache where that mesh is the one measured before, else
+    /// measured (and kept). Returns whether they came from the cache.
+    fn extend(&mut self, problem: &Problem, segment: Option<usize>, positions: &[DVec3], out: &mut Vec<f32>) -> bool {
         let mm = problem.mm();
         if self.mm.to_bits() != mm.to_bits() || self.by_segment.len() != problem.segments.len() {
             *self = DeviationCache { mm, by_segment: vec![None; problem.segments.len()] };
         }
-        let measure = || positions.iter().map(|v| (problem.surface.distance(*v) / mm) as f32).collect::<Vec<f32>>();
-        let Some(slot) = self.by_segment.get_mut(segment) else { return (measure(), false) };
-        let bits = |a: &[DVec3]| a.iter().flat_map(|p| p.to_array()).map(f64::to_bits).collect::<Vec<u64>>();
-        match slot {
-            Some((kept, dev)) if kept.len() == positions.len() && bits(kept) == bits(positions) => (dev.clone(), true),
-            _ => {
-                let dev = measure();
-                *slot = Some((positions.to_vec(), dev.clone()));
-                (dev, false)
+        let same = |kept: &[DVec3]| kept.len() == positions.len() && kept.iter().zip(positions).all(|(a, b)| a.to_array().map(f64::to_bits) == b.to_array().map(f64::to_bits));
+        let slot = segment.and_then(|s| self.by_segment.get_mut(s));
+        if let Some(Some((kept, dev))) = &slot {
+            if same(kept) {
+                out.extend_from_slice(dev);
+                return true;
             }
         }
+        let dev: Vec<f32> = positions.iter().map(|v| (problem.surface.distance(*v) / mm) as f32).collect();
+        out.extend_from_slice(&dev);
+        if let Some(slot) = slot {
+            *slot = Some((positions.to_vec(), dev));
+        }
+        false
     }
 }
 
@@ -176,10 +179,8 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution, deviations: &
     for (pid, m) in panels.iter().enumerate() {
         let base = (g.positions.len() / 3) as u32;
         let own: Vec<&Sample> = samples[pid].iter().collect();
-        let segment = sol.paneling.panels.get(pid).map_or(usize::MAX, |p| p.segment);
-        let (d, reused) = deviations.deviations(problem, segment, &m.positions);
-        dev.extend(d);
-        g.reused += reused as usize;
+        let segment = sol.paneling.panels.get(pid).map(|p| p.segment);
+        g.reused += deviations.extend(problem, segment, &m.positions, &mut dev) as usize;
         for (v, n) in m.positions.iter().zip(&normals[pid]) {
             push3(&mut g.positions, *v - c);
             push3(&mut g.normals, *n);
