@@ -18,7 +18,8 @@ import { median } from './first-paneling.mjs';
 
 const HZ = 100; // USER_HZ: /proc's clock ticks per second on Linux
 
-function parse(argv) {
+/// The options of this script and of `page-trace.mjs` (`script`: the name in the usage line).
+export function parse(argv, script = 'page-cpu.mjs') {
   const o = { example: 'facade', workers: 2, backend: 'webgl2', runs: 3 };
   for (let i = 0; i < argv.length; i++) {
     const v = () => { if (i + 1 >= argv.length) throw new Error(`${argv[i]} needs a value`); return argv[++i]; };
@@ -27,7 +28,7 @@ function parse(argv) {
       case '--workers': o.workers = Number(v()); break;
       case '--backend': o.backend = v(); break;
       case '--runs': o.runs = Number(v()); break;
-      default: throw new Error(`unknown argument ${argv[i]}\nusage: node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]`);
+      default: throw new Error(`unknown argument ${argv[i]}\nusage: node scripts/${script} [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]`);
     }
   }
   if (!['webgl2', 'webgpu'].includes(o.backend)) throw new Error('--backend must be webgl2 or webgpu');
@@ -78,15 +79,20 @@ function spent(a, b) {
 
 const gpuSeconds = () => spent(new Map(), threads())['GPU process'] ?? 0;
 
+/// The page's address for a fresh opening of `o.example` with `o.workers` workers on `o.backend`.
+export function openingUrl(srv, o) {
+  const q = new URLSearchParams({ example: o.example, fresh: '', workers: String(o.workers) });
+  if (o.backend === 'webgl2') q.set('backend', 'webgl2');
+  return `${srv.url}?${q}`;
+}
+
 async function once(browser, srv, o) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
   try {
     const page = await context.newPage();
     await page.goto('about:blank');
-    const q = new URLSearchParams({ example: o.example, fresh: '', workers: String(o.workers) });
-    if (o.backend === 'webgl2') q.set('backend', 'webgl2');
     const a = threads();
-    await page.goto(`${srv.url}?${q}`);
+    await page.goto(openingUrl(srv, o));
     await waitState(page, 'done,error');
     await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
     const b = threads();
@@ -156,4 +162,4 @@ async function main() {
     warmGroups.map((g) => `${g} ${median(runs.map((x) => x.warm[g] ?? 0)).toFixed(2)}`).join(', '));
 }
 
-main().catch((e) => { console.error(e.message ?? e); process.exit(1); });
+if (import.meta.url === `file://${process.argv[1]}`) main().catch((e) => { console.error(e.message ?? e); process.exit(1); });
