@@ -79,80 +79,87 @@ function spent(a, b) {
 
 const gpuSeconds = () => spent(new Map(), threads())['GPU process'] ?? 0;
 
-/// The page's address for a fresh opening of `o.example` with `o.workers` workers on `o.backend`.
-export function openingUrl(srv, o) {
+/// The loads of this script and of `page-trace.mjs`: on each of `o.runs` fresh pages (a new
+/// context, on `about:blank` first), `measure({ page, browser, url })` with `url` the page's
+/// fresh opening of `o.example` with `o.workers` workers on `o.backend`; prints `line(x, r)` for
+/// each load's result `x`. Returns the results.
+export async function eachLoad(o, measure, line) {
   const q = new URLSearchParams({ example: o.example, fresh: '', workers: String(o.workers) });
   if (o.backend === 'webgl2') q.set('backend', 'webgl2');
-  return `${srv.url}?${q}`;
+  const srv = await serve('/app/');
+  const browser = await launch(o.backend);
+  const url = `${srv.url}?${q}`;
+  const runs = [];
+  try {
+    for (let r = 0; r < o.runs; r++) {
+      const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+      try {
+        const page = await context.newPage();
+        await page.goto('about:blank');
+        const x = await measure({ page, browser, url });
+        runs.push(x);
+        console.log(line(x, r));
+      } finally {
+        await context.close();
+      }
+    }
+  } finally {
+    await browser.close();
+    await srv.close();
+  }
+  return runs;
 }
 
-async function once(browser, srv, o) {
-  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-  try {
-    const page = await context.newPage();
-    await page.goto('about:blank');
-    const a = threads();
-    await page.goto(openingUrl(srv, o));
-    await waitState(page, 'done,error');
-    await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
-    const b = threads();
-    const wall = (await page.evaluate(() => window.paneling.metrics().firstPaneling)) / 1000;
-    // Settle, then five frames of the result, and wait until the GPU process is idle.
-    await page.waitForTimeout(2000);
-    const g0 = gpuSeconds();
-    await page.evaluate(async () => {
-      for (let i = 0; i < 5; i++) {
-        window.paneling._view().renderNow();
-        await new Promise((r) => requestAnimationFrame(r));
-      }
-    });
-    let last = gpuSeconds();
-    for (;;) {
-      await page.waitForTimeout(250);
-      const now = gpuSeconds();
-      if (now - last < 0.01) break;
-      last = now;
+async function once({ page, url }) {
+  const a = threads();
+  await page.goto(url);
+  await waitState(page, 'done,error');
+  await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
+  const b = threads();
+  const wall = (await page.evaluate(() => window.paneling.metrics().firstPaneling)) / 1000;
+  // Settle, then five frames of the result, and wait until the GPU process is idle.
+  await page.waitForTimeout(2000);
+  const g0 = gpuSeconds();
+  await page.evaluate(async () => {
+    for (let i = 0; i < 5; i++) {
+      window.paneling._view().renderNow();
+      await new Promise((r) => requestAnimationFrame(r));
     }
-    const canvas = await page.evaluate(() => { const c = window.paneling._view().canvas; return `${c.width}×${c.height}`; });
-    // The warm re-solve, on the settled page.
-    await page.waitForTimeout(500);
-    const kink = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
-    const w0 = threads();
-    const warmWall = await page.evaluate(async (k) => {
-      const t0 = performance.now();
-      let shown = null;
-      document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
-      await window.paneling.solve({ kink_deg: k });
-      return (shown ?? performance.now() - t0) / 1000;
-    }, kink * 1.5);
-    const w1 = threads();
-    return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall, warm: spent(w0, w1) };
-  } finally {
-    await context.close();
+  });
+  let last = gpuSeconds();
+  for (;;) {
+    await page.waitForTimeout(250);
+    const now = gpuSeconds();
+    if (now - last < 0.01) break;
+    last = now;
   }
+  const canvas = await page.evaluate(() => { const c = window.paneling._view().canvas; return `${c.width}×${c.height}`; });
+  // The warm re-solve, on the settled page.
+  await page.waitForTimeout(500);
+  const kink = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
+  const w0 = threads();
+  const warmWall = await page.evaluate(async (k) => {
+    const t0 = performance.now();
+    let shown = null;
+    document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
+    await window.paneling.solve({ kink_deg: k });
+    return (shown ?? performance.now() - t0) / 1000;
+  }, kink * 1.5);
+  const w1 = threads();
+  return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall, warm: spent(w0, w1) };
 }
 
 async function main() {
   const o = parse(process.argv.slice(2));
   if (!fs.existsSync('/proc/self/task')) throw new Error('page-cpu reads /proc: Linux only');
   const cores = os.availableParallelism?.() ?? os.cpus().length;
-  const srv = await serve('/app/');
-  const browser = await launch(o.backend);
-  const runs = [];
-  try {
-    for (let r = 0; r < o.runs; r++) {
-      const x = await once(browser, srv, o);
-      runs.push(x);
-      const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
-      console.log(`# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
-        Object.entries(x.cpu).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ') +
-        `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s` +
-        `; a warm re-solve ${x.warmWall.toFixed(2)} s on screen, CPU s ` + Object.entries(x.warm).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', '));
-    }
-  } finally {
-    await browser.close();
-    await srv.close();
-  }
+  const runs = await eachLoad(o, once, (x, r) => {
+    const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
+    return `# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
+      Object.entries(x.cpu).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ') +
+      `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s` +
+      `; a warm re-solve ${x.warmWall.toFixed(2)} s on screen, CPU s ` + Object.entries(x.warm).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
+  });
   const groups = [...new Set(runs.flatMap((x) => Object.keys(x.cpu)))];
   console.log(`# medians of ${runs.length}: first paneling ${median(runs.map((x) => x.wall)).toFixed(2)} s; CPU s ` +
     groups.map((g) => `${g} ${median(runs.map((x) => x.cpu[g] ?? 0)).toFixed(2)}`).join(', ') +
