@@ -152,10 +152,10 @@ pub fn fit_local_with_stall(kind: MoldType, s: &Samples, stall: f64) -> Option<F
     with_kind!(kind, K => fit_in_frame::<K>(s, &f, stall), custom => None)
 }
 
-/// [`fit_local`] with the segment's frame computed once by the caller ([`super::analyze`]), for
-/// fitting every type to one segment.
-pub fn fit_local_in_frame(kind: MoldType, s: &Samples, frame: &LocalFrame) -> Option<Fit> {
-    with_kind!(kind, K => fit_in_frame::<K>(s, frame, 0.0), custom => None)
+/// [`fit_local_with_stall`] with the segment's frame computed once by the caller
+/// ([`super::analyze`]), for fitting every type to one segment.
+pub fn fit_local_in_frame(kind: MoldType, s: &Samples, frame: &LocalFrame, stall: f64) -> Option<Fit> {
+    with_kind!(kind, K => fit_in_frame::<K>(s, frame, stall), custom => None)
 }
 
 pub(crate) fn fit_in_frame<K: Kind>(s: &Samples, f: &LocalFrame, stall: f64) -> Option<Fit> {

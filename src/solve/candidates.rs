@@ -6,7 +6,7 @@ use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
 use crate::molds::frame::Sym;
-use crate::molds::{aligned_start, fit_local_with_stall, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
+use crate::molds::{aligned_start, analyze, fit_local_in_frame, register, register_within_from, signature_and_frame, signature_distance, Fit, LocalFrame, MoldType, Samples, Shape};
 use crate::problem::Problem;
 
 use super::accept::{badness_above, SegmentSites, Tolerance};
@@ -71,8 +71,10 @@ pub fn segment_fits(problem: &Problem, types: &[MoldType], f: usize) -> SegmentF
     let mut sigs = Vec::with_capacity(types.len());
     let mut frames = Vec::with_capacity(types.len());
     let mut bad = Vec::with_capacity(types.len());
+    // The samples' principal frame, which every type's fit starts from, once per segment.
+    let frame = analyze(&s);
     for &t in types {
-        let fit = fit_local_with_stall(t, &s, FIT_STALL).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+        let fit = frame.as_ref().and_then(|f| fit_local_in_frame(t, &s, f, FIT_STALL)).filter(|x| x.shape.is_valid() && x.rms.is_finite());
         let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
         sigs.push(sig);
         frames.push(frame);
