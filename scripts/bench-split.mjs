@@ -13,7 +13,7 @@
 // worker count's median solve to the first count's; and per solve the seconds of its map stages
 // (split over the workers) against the rest, which stays in the solving worker (the solve's
 // sequential share: judging, the discrete and continuous steps, the guarantee, the evaluations
-// and the render geometry).
+// and the render geometry), in all and per stage.
 //
 //   node scripts/bench-split.mjs [--examples facade,library] [--workers 1,2] [--runs 5] [--backend webgl2|webgpu] [--json out.json]
 //
@@ -46,7 +46,8 @@ function parse(argv) {
 
 /// `solve(options)` in `page`, timed to its result on screen: the page's 'paneling:shown', sent
 /// once the result's frame and its tables are drawn (the autosave that follows is not waited
-/// for). Returns {ms, worker (the solve in the worker), seconds (its stages), cost}.
+/// for). Returns {ms, worker (the solve in the worker), map and mapStages (its map stages'
+/// seconds over every worker, in all and per stage), seconds (its stages), cost}.
 function timedSolve(page, options) {
   return page.evaluate(async (o) => {
     const t0 = performance.now();
@@ -55,7 +56,7 @@ function timedSolve(page, options) {
     await window.paneling.solve(o);
     const rep = window.paneling.report();
     const m = window.paneling.metrics();
-    return { ms: shown ?? performance.now() - t0, worker: m.solves.at(-1), map: m.split.at(-1)?.map_s * 1000, seconds: rep.seconds, cost: rep.total_cost };
+    return { ms: shown ?? performance.now() - t0, worker: m.solves.at(-1), map: m.split.at(-1)?.map_s * 1000, mapStages: m.split.at(-1)?.stages ?? {}, seconds: rep.seconds, cost: rep.total_cost };
   }, options);
 }
 
@@ -71,7 +72,7 @@ async function once(browser, srv, backend, example, workers) {
     await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 120000 });
     const first = await page.evaluate(() => {
       const m = window.paneling.metrics();
-      return { firstPaneling: m.firstPaneling, solve: m.solves[0], map: m.split[0]?.map_s * 1000, workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
+      return { firstPaneling: m.firstPaneling, solve: m.solves[0], map: m.split[0]?.map_s * 1000, mapStages: m.split[0]?.stages ?? {}, workers: m.workers, shards: m.shards, seconds: window.paneling.report().seconds, cost: window.paneling.report().total_cost, kink: window.paneling.report().thresholds.kink_deg };
     });
     if (first.workers !== workers) throw new Error(`asked for ${workers} workers, the page runs ${first.workers}`);
     // The warm re-solve once the opening has settled, as when a user moves the kink slider: its
@@ -125,8 +126,14 @@ async function main() {
       const baseUp = median(results[example][o.workers[0]].map((x) => x.up.worker));
       for (const w of o.workers) {
         const xs = results[example][w];
-        const stages = STAGES.map((k) => `${k} ${median(xs.map((x) => x.seconds[k] ?? 0)).toFixed(2)}`).join(', ');
-        const warmStages = STAGES.map((k) => `${k} ${median(xs.map((x) => x.warm.seconds[k] ?? 0)).toFixed(2)}`).join(', ');
+        // Per stage its seconds and, in brackets, those of its map stages (over every worker).
+        const stageLine = (solve) => STAGES.map((k) => {
+          const map = median(xs.map((x) => solve(x).mapStages?.[k] ?? 0));
+          return `${k} ${median(xs.map((x) => solve(x).seconds[k] ?? 0)).toFixed(2)}${map > 0 ? ` (${map.toFixed(2)})` : ''}`;
+        }).join(', ');
+        const stages = stageLine((x) => x);
+        const warmStages = stageLine((x) => x.warm);
+        const upStages = stageLine((x) => x.up);
         const solve = median(xs.map((x) => x.solve));
         console.log(`# ${example}, ${w} worker(s), medians of ${xs.length}: first paneling ${s(median(xs.map((x) => x.firstPaneling)))} s; solve ${s(solve)} s (${(solve / base).toFixed(2)}× ${o.workers[0]} worker(s)); warm re-solve ${s(median(xs.map((x) => x.warm.ms)))} s on screen, ${s(median(xs.map((x) => x.warm.worker)))} s in the worker`);
         const up = median(xs.map((x) => x.up.worker));
@@ -134,8 +141,9 @@ async function main() {
         // A solve's map stages / what stays in the solving worker (the solve less its map stages).
         const split = (worker, map) => `${s(median(xs.map(map)))} / ${s(median(xs.map((x) => worker(x) - map(x))))}`;
         console.log(`#   map stages (over every worker) / the rest, in the solving worker (s): opening ${split((x) => x.solve, (x) => x.map)}, once the page is up ${split((x) => x.up.worker, (x) => x.up.map)}, warm re-solve ${split((x) => x.warm.worker, (x) => x.warm.map)}`);
-        console.log(`#   stages (s): ${stages}`);
+        console.log(`#   stages (s; their map stages in brackets): ${stages}`);
         console.log(`#   warm stages (s): ${warmStages}`);
+        console.log(`#   once the page is up, stages (s): ${upStages}`);
       }
     }
   } finally {

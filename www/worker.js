@@ -20,7 +20,7 @@
 // 'loaded', summary, geometry} | {id, type: 'result', report (JSON bytes), reportBlob (the same
 // bytes as a Blob when over 1 MiB, for the page's autosave; else null), slim (JSON text of
 // the report without seams and interior points), seams, geometry, ms, split (a solve's
-// {map_s}: the seconds its map stages took, over every worker)} | {id, type:
+// {map_s, stages}: the seconds its map stages took, over every worker, in all and per stage)} | {id, type:
 // 'exported', data} | {id, type: 'compared', rows} | {id, type: 'frontier-point', point, ms} |
 // {id, type: 'frontier', frontier} | {id, type: 'frontier-checked', frontier} | {id, type:
 // 'error', message, panic}. A 'result' also carries `paneling` (JSON text of the stored

@@ -18,7 +18,7 @@
 //! arrivals to come in) and `stats(sent, reclaimed, here)`.
 
 use std::cell::{Cell, RefCell};
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 
 use js_sys::{Array, Function, Object, Promise, Reflect, Uint8Array};
 use wasm_bindgen::prelude::*;
@@ -50,9 +50,9 @@ pub(super) struct WebMapper {
     reclaimed: Cell<u32>,
     /// Chunks this worker ran, of jobs that had helpers.
     here: Cell<u32>,
-    /// Seconds spent in map stages over the solve (with or without helpers): the rest of a
-    /// solve is what stays in this worker.
-    mapped: Cell<f64>,
+    /// Seconds spent in map stages over the solve (with or without helpers), per stage: the
+    /// rest of a solve, and of each of its stages, is what stays in this worker.
+    mapped: RefCell<BTreeMap<&'static str, f64>>,
 }
 
 /// A chunk as a helper holds it.
@@ -90,7 +90,7 @@ impl WebMapper {
     pub(super) fn new(dispatch: Object, key: String) -> Result<WebMapper, Error> {
         let mut m = WebMapper {
             dispatch, helpers: 0, key, context: RefCell::new(None), sent_context: RefCell::new(Vec::new()),
-            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: Cell::new(0.0),
+            sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: RefCell::new(BTreeMap::new()),
         };
         let n = m.call("helpers", &[])?.as_f64().unwrap_or(0.0);
         m.helpers = if n.is_finite() && n > 0.0 { n as usize } else { 0 };
@@ -98,9 +98,9 @@ impl WebMapper {
         Ok(m)
     }
 
-    /// Seconds spent in map stages over the solve so far.
-    pub(super) fn mapped(&self) -> f64 {
-        self.mapped.get()
+    /// Seconds spent in map stages over the solve so far, per stage (`Job::stage`).
+    pub(super) fn mapped(&self) -> BTreeMap<&'static str, f64> {
+        self.mapped.borrow().clone()
     }
 
     fn call(&self, method: &str, args: &[JsValue]) -> Result<JsValue, Error> {
@@ -288,8 +288,9 @@ impl Mapper for WebMapper {
     fn map<'a>(&'a self, problem: &'a Problem, prep: Option<&'a Prepared>, job: Job, progress: &'a mut dyn Progress, span: (f64, f64)) -> MapFuture<'a> {
         Box::pin(async move {
             let clock = Stopwatch::start();
+            let stage = job.stage();
             let done = if self.helpers == 0 || job.len() < 2 { job.run_chunked(problem, prep, progress, span) } else { self.run(problem, prep, job, progress, span).await };
-            self.mapped.set(self.mapped.get() + clock.seconds());
+            *self.mapped.borrow_mut().entry(stage).or_insert(0.0) += clock.seconds();
             done
         })
     }

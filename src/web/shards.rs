@@ -48,8 +48,8 @@ pub struct SolveTask {
     /// Whether the session's warm state goes into this solve and its state back.
     warm_kept: bool,
     load_s: f64,
-    /// Seconds the solve spent in map stages ([`WebMapper::mapped`]).
-    mapped: f64,
+    /// Seconds the solve spent in map stages, per stage ([`WebMapper::mapped`]).
+    mapped: BTreeMap<&'static str, f64>,
     solution: Option<Solution>,
 }
 
@@ -69,12 +69,13 @@ impl Session {
         super::frontier::add_candidates(&mut self.problem, &p, &mut warm, candidates)?;
         problem_for(&mut self.problem, &p)?;
         let load_s = clock.seconds();
-        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, mapped: 0.0, solution: None })
+        Ok(SolveTask { project: p, cache: self.problem.take(), warm, warm_kept, load_s, mapped: BTreeMap::new(), solution: None })
     }
 
     /// Gives a solved task back: the problem and warm state return to the session; returns the
-    /// reply of [`Session::solve`], with `split: {map_s}` (the seconds the solve spent in its map
-    /// stages, over this worker and its helpers).
+    /// reply of [`Session::solve`], with `split: {map_s, stages}` (the seconds the solve spent
+    /// in its map stages, over this worker and its helpers: in all, and per stage by the names
+    /// of the report's `seconds`).
     pub fn finish_solve(&mut self, task: SolveTask) -> Result<Object, JsError> {
         let SolveTask { project, cache, warm, warm_kept, solution, mapped, .. } = task;
         self.problem = cache;
@@ -85,7 +86,12 @@ impl Session {
         let problem = &self.problem.as_ref().ok_or_else(|| err("finish_solve: the task lost its problem"))?.1;
         let (out, sol) = reply(&project, problem, sol, &mut self.deviations)?;
         let split = Object::new();
-        Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped)).ok();
+        Reflect::set(&split, &"map_s".into(), &JsValue::from_f64(mapped.values().sum())).ok();
+        let stages = Object::new();
+        for (stage, s) in &mapped {
+            Reflect::set(&stages, &(*stage).into(), &JsValue::from_f64(*s)).ok();
+        }
+        Reflect::set(&split, &"stages".into(), &stages).ok();
         Reflect::set(&out, &"split".into(), &split).ok();
         self.solved = Some((project, sol));
         Ok(out)
