@@ -52,6 +52,13 @@ describe('one solve over the page\'s workers', () => {
     assert.equal(canonical(two.first), canonical(one.first), 'opening solve: 2 workers = 1');
     assert.equal(canonical(two.report), canonical(one.report), 'divergence 4 mm: 2 workers = 1');
     assert.equal(one.report.thresholds.divergence_mm, 4);
+    // Each solve names its map stages' seconds per stage of the report, summing to the whole.
+    for (const split of [...one.metrics.split, ...two.metrics.split]) {
+      const stages = Object.entries(split.stages);
+      assert.ok(['fit', 'register', 'refit'].every((k) => split.stages[k] > 0), `map stages per stage: ${JSON.stringify(split)}`);
+      assert.ok(stages.every(([k]) => k in one.report.seconds), `stage names are the report's: ${JSON.stringify(split)}`);
+      assert.ok(Math.abs(stages.reduce((t, [, v]) => t + v, 0) - split.map_s) < 1e-9, `they sum to map_s: ${JSON.stringify(split)}`);
+    }
     const killed = await run(2, true);
     assert.ok(killed.killed, 'a helper was stopped while it ran a shard');
     assert.ok(killed.metrics.shards.retries >= 1, `its shard ran again (${JSON.stringify(killed.metrics.shards)})`);
