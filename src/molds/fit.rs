@@ -148,8 +148,7 @@ pub fn fit_local_with_stall(kind: MoldType, s: &Samples, stall: f64) -> Option<F
     if kind == MoldType::Custom {
         return None;
     }
-    let f = analyze(s)?;
-    with_kind!(kind, K => fit_in_frame::<K>(s, &f, stall), custom => None)
+    fit_local_in_frame(kind, s, &analyze(s)?, stall)
 }
 
 /// [`fit_local_with_stall`] with the segment's frame computed once by the caller

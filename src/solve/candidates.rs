@@ -72,9 +72,9 @@ pub fn segment_fits(problem: &Problem, types: &[MoldType], f: usize) -> SegmentF
     let mut frames = Vec::with_capacity(types.len());
     let mut bad = Vec::with_capacity(types.len());
     // The samples' principal frame, which every type's fit starts from, once per segment.
-    let frame = analyze(&s);
+    let principal = analyze(&s);
     for &t in types {
-        let fit = frame.as_ref().and_then(|f| fit_local_in_frame(t, &s, f, FIT_STALL)).filter(|x| x.shape.is_valid() && x.rms.is_finite());
+        let fit = principal.as_ref().and_then(|f| fit_local_in_frame(t, &s, f, FIT_STALL)).filter(|x| x.shape.is_valid() && x.rms.is_finite());
         let (sig, frame) = fit.as_ref().map_or(([f64::INFINITY; 6], None), |x| signature_and_frame(x, &s));
         sigs.push(sig);
         frames.push(frame);
