@@ -34,6 +34,25 @@ function startWorker() {
   return w;
 }
 
+/// Progress reaches the page at most every PROGRESS_MS (the latest of each interval, the first
+/// at once): the worker reports every 1% of a stage, and each status change costs the page a
+/// repaint and a composite of the whole window, in software on a machine without a GPU, taken
+/// from the cores the solve runs on. `cancel()` drops a pending one (the request has ended).
+export const PROGRESS_MS = 100;
+export function throttled(f) {
+  let last = -Infinity, timer = null, args = null;
+  const fire = () => { timer = null; last = performance.now(); f(...args); };
+  const g = (...a) => {
+    args = a;
+    if (timer) return;
+    const wait = last + PROGRESS_MS - performance.now();
+    if (wait <= 0) fire();
+    else timer = setTimeout(fire, Math.ceil(wait));
+  };
+  g.cancel = () => { clearTimeout(timer); timer = null; };
+  return g;
+}
+
 export class SolverWorker {
   /// onCrash(message, hadPending) is called when the worker panics or dies (it is respawned
   /// already). `helpers`: how many more workers each solve is split over (0: none), started
@@ -75,9 +94,10 @@ export class SolverWorker {
       return;
     }
     if (!p) return;
-    if (m.type === 'progress') { p.onProgress?.(m.stage, m.fraction); return; }
+    if (m.type === 'progress') { p.progress?.(m.stage, m.fraction); return; }
     if (m.type === 'shard-stats') { this.shards?.noteStats(m); return; }
     this.pending.delete(m.id);
+    p.progress?.cancel();
     if (m.type === 'error') p.reject(new Error(m.message));
     else p.resolve(m);
   }
@@ -96,7 +116,7 @@ export class SolverWorker {
     this.spawn();
     // The helpers drop the chunks of the solve that ended here.
     this.shards?.ownerRestarted(this);
-    for (const p of pending.values()) p.reject(reason);
+    for (const p of pending.values()) { p.progress?.cancel(); p.reject(reason); }
     this.onRestart?.();
   }
 
@@ -107,7 +127,7 @@ export class SolverWorker {
   request(msg, { transfer = [], onProgress } = {}) {
     const id = nextId++;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress });
+      this.pending.set(id, { resolve, reject, progress: onProgress && throttled(onProgress) });
       this.worker.postMessage({ ...msg, id }, transfer);
     });
   }
