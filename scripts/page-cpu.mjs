@@ -6,7 +6,9 @@
 // the GPU process's CPU per frame of the shown result (five frames drawn one after another,
 // until the GPU process is idle again), and the CPU seconds per group of a warm re-solve
 // after a kink change (kink × 1.5), from `solve()` to its result on screen (the page's
-// `paneling:shown`). Prints `# ` lines; medians over --runs loads.
+// `paneling:shown`, sent once the frame is drawn: handed to the GPU process), and how long after
+// that the GPU process went on using the CPU (its last tick, read every 10 ms: the rasterising
+// of that frame, in software here). Prints `# ` lines; medians over --runs loads.
 //
 //   node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]
 //
@@ -138,15 +140,30 @@ async function once({ page, url }) {
   await page.waitForTimeout(500);
   const kink = await page.evaluate(() => window.paneling.report().thresholds.kink_deg);
   const w0 = threads();
-  const warmWall = await page.evaluate(async (k) => {
+  // The GPU process's CPU time every 10 ms meanwhile, until it has been idle for 300 ms after
+  // the solve: the last tick it gained is when it finished rasterising the result's frame.
+  const gpu = [[Date.now(), gpuSeconds()]];
+  let polling = true;
+  const poll = (async () => {
+    while (polling || Date.now() - gpu.findLast((g, i) => i === 0 || g[1] > gpu[i - 1][1])[0] < 300) {
+      await new Promise((r) => setTimeout(r, 10));
+      gpu.push([Date.now(), gpuSeconds()]);
+    }
+  })();
+  const warmRun = await page.evaluate(async (k) => {
     const t0 = performance.now();
     let shown = null;
-    document.addEventListener('paneling:shown', () => { shown ??= performance.now() - t0; }, { once: true });
+    document.addEventListener('paneling:shown', () => { shown ??= performance.now(); }, { once: true });
     await window.paneling.solve({ kink_deg: k });
-    return (shown ?? performance.now() - t0) / 1000;
+    shown ??= performance.now();
+    return { wall: (shown - t0) / 1000, shownAt: performance.timeOrigin + shown };
   }, kink * 1.5);
   const w1 = threads();
-  return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall, warm: spent(w0, w1) };
+  polling = false;
+  await poll;
+  const rasterised = gpu.findLast((g, i) => i > 0 && g[1] > gpu[i - 1][1]);
+  const rasterAfter = rasterised ? Math.max(0, rasterised[0] - warmRun.shownAt) / 1000 : 0;
+  return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall: warmRun.wall, rasterAfter, warm: spent(w0, w1) };
 }
 
 async function main() {
@@ -158,14 +175,14 @@ async function main() {
     return `# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
       Object.entries(x.cpu).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ') +
       `; then a frame of the result (${x.canvas}) costs the GPU process ${x.frame.toFixed(2)} CPU s` +
-      `; a warm re-solve ${x.warmWall.toFixed(2)} s on screen, CPU s ` + Object.entries(x.warm).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
+      `; a warm re-solve ${x.warmWall.toFixed(2)} s on screen (the GPU process busy ${x.rasterAfter.toFixed(2)} s after), CPU s ` + Object.entries(x.warm).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
   });
   const groups = [...new Set(runs.flatMap((x) => Object.keys(x.cpu)))];
   console.log(`# medians of ${runs.length}: first paneling ${median(runs.map((x) => x.wall)).toFixed(2)} s; CPU s ` +
     groups.map((g) => `${g} ${median(runs.map((x) => x.cpu[g] ?? 0)).toFixed(2)}`).join(', ') +
     `; GPU process per frame ${median(runs.map((x) => x.frame)).toFixed(2)} CPU s`);
   const warmGroups = [...new Set(runs.flatMap((x) => Object.keys(x.warm)))];
-  console.log(`# warm re-solve (kink × 1.5), medians of ${runs.length}: ${median(runs.map((x) => x.warmWall)).toFixed(2)} s on screen; CPU s ` +
+  console.log(`# warm re-solve (kink × 1.5), medians of ${runs.length}: ${median(runs.map((x) => x.warmWall)).toFixed(2)} s on screen, the GPU process busy (rasterising its frame) ${median(runs.map((x) => x.rasterAfter)).toFixed(2)} s after that; CPU s ` +
     warmGroups.map((g) => `${g} ${median(runs.map((x) => x.warm[g] ?? 0)).toFixed(2)}`).join(', '));
 }
 
