@@ -142,12 +142,16 @@ async function once({ page, url }) {
   const w0 = threads();
   // The GPU process's CPU time every 10 ms meanwhile, until it has been idle for 300 ms after
   // the solve: the last tick it gained is when it finished rasterising the result's frame.
-  const gpu = [[Date.now(), gpuSeconds()]];
+  let gpu = gpuSeconds();
+  let lastBusy = null; // when the GPU process last gained CPU time
   let polling = true;
   const poll = (async () => {
-    while (polling || Date.now() - gpu.findLast((g, i) => i === 0 || g[1] > gpu[i - 1][1])[0] < 300) {
+    const start = Date.now();
+    while (polling || Date.now() - (lastBusy ?? start) < 300) {
       await new Promise((r) => setTimeout(r, 10));
-      gpu.push([Date.now(), gpuSeconds()]);
+      const now = gpuSeconds();
+      if (now > gpu) lastBusy = Date.now();
+      gpu = now;
     }
   })();
   const warmRun = await page.evaluate(async (k) => {
@@ -161,8 +165,7 @@ async function once({ page, url }) {
   const w1 = threads();
   polling = false;
   await poll;
-  const rasterised = gpu.findLast((g, i) => i > 0 && g[1] > gpu[i - 1][1]);
-  const rasterAfter = rasterised ? Math.max(0, rasterised[0] - warmRun.shownAt) / 1000 : 0;
+  const rasterAfter = lastBusy ? Math.max(0, lastBusy - warmRun.shownAt) / 1000 : 0;
   return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall: warmRun.wall, rasterAfter, warm: spent(w0, w1) };
 }
 

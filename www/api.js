@@ -89,7 +89,7 @@ export class SolverWorker {
     if (m.type === 'shard-busy') { this.onBusy?.(m.running); return; }
     const p = this.pending.get(m.id);
     if (m.type === 'error' && m.panic) {
-      if (p) { this.pending.delete(m.id); p.reject(new Error(m.message)); }
+      if (p) { this.pending.delete(m.id); p.progress?.cancel(); p.reject(new Error(m.message)); }
       this.crash(m.message, !!p);
       return;
     }
