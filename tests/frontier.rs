@@ -7,7 +7,7 @@ use paneling::io::project::Project;
 use paneling::io::report_build::build_report;
 use paneling::par;
 use paneling::problem::Problem;
-use paneling::quality::{check::check, metrics::evaluate};
+use paneling::quality::{check::check, metrics::{evaluate, panel_areas_m2}};
 use paneling::solve::frontier::{frontier, project_at};
 use paneling::solve::{solve, solve_warm, Method, NoProgress, Options};
 
@@ -31,7 +31,7 @@ fn verify(p: &Project, f: &Frontier) {
         let problem = Problem::from_project(&project_at(p, pt.kink_deg, pt.divergence_mm)).unwrap();
         let pn = f.panelings[pt.paneling].rebuild(&problem).expect("rebuild");
         let ev = evaluate(&problem, &pn);
-        let report = build_report(&problem, &pn, &ev, [("total".to_string(), 0.0)].into());
+        let report = build_report(&problem, &pn, &ev, &panel_areas_m2(&problem, &pn), [("total".to_string(), 0.0)].into());
         let c = check(&problem, &report);
         assert!(c.ok(), "point {i}: check: {:?}, {} violations", c.problems, c.violations);
         assert!(pt.valid && report.valid);

@@ -357,8 +357,9 @@ proptest! {
 
     /// `evaluate` searches F only where a bound says the deviation could matter, and
     /// `panel_violates` only where a bound says it could fail: every panel's maximum deviation
-    /// equals the maximum over all its points searched directly, and `panel_violates` says
-    /// what `bad_panels` says, also with a margin tight enough that some panels fail it.
+    /// and the overall one equal the maxima over all points searched directly, the violations
+    /// are those counted over every point, and `panel_violates` says what `bad_panels` says,
+    /// also with a margin tight enough that some panels fail it.
     #[test]
     fn deviations_equal_a_direct_search_and_panel_violates_agrees_with_evaluate(
         c in prop::array::uniform4(-0.6f64..0.6), w in 2.0f64..8.0, h in 2.0f64..8.0,
@@ -371,6 +372,33 @@ proptest! {
         let sol = fitted_paneling(&problem, &kinds, random_offsets(&problem, offset_seed));
         let ev = evaluate(&problem, &sol);
         let mm = problem.mm();
+        let tiny = 1e-9;
+        let (mut overall, mut violations) = (0.0f64, 0usize);
+        for s in &ev.seams {
+            for k in 0..s.curve_points.len() {
+                let dev = [s.curve_points[k], s.points_i[k], s.points_j[k]].map(|q| problem.surface.distance(q) / mm);
+                let dev = dev[0].max(dev[1]).max(dev[2]);
+                overall = overall.max(dev);
+                let kinked = s.sharp.is_none() && s.kink_deg[k] > s.kink_limit_deg[k] + tiny;
+                violations += (s.divergence_mm[k] > s.divergence_limit_mm[k] + tiny || kinked || dev > s.deviation_limit_mm[k] + tiny) as usize;
+            }
+        }
+        for (i, pe) in ev.panels.iter().enumerate() {
+            let f = sol.panels[i].segment;
+            let limit = problem.segment_deviation_limit_mm(f);
+            violations += pe.interior_points.iter().filter(|&&q| problem.surface.distance(q) / mm > limit + tiny).count();
+            for &e in &problem.layout.face_edges[f] {
+                let e = e as usize;
+                if problem.layout.edges[e].is_seam() {
+                    continue;
+                }
+                for k in 0..problem.edges[e].curve_points.len() {
+                    let (q, _) = sol.project(&problem, i, sol.curve_point(&problem, e, k));
+                    violations += (problem.surface.distance(q) / mm > problem.deviation_limit_mm(e, k) + tiny) as usize;
+                }
+            }
+        }
+        prop_assert_eq!(ev.violations, violations, "violations");
         for (i, pe) in ev.panels.iter().enumerate() {
             let mut direct: f64 = pe.interior_points.iter().map(|&q| problem.surface.distance(q) / mm).fold(0.0, f64::max);
             for s in ev.seams.iter() {
@@ -394,8 +422,10 @@ proptest! {
                 }
             }
             prop_assert_eq!(pe.max_deviation_mm, direct, "panel {}", i);
+            overall = overall.max(direct);
             prop_assert_eq!(paneling::quality::metrics::panel_violates(&problem, &sol, i), ev.bad_panels[i], "panel {}", i);
         }
+        prop_assert_eq!(ev.max_deviation_mm, overall, "overall");
     }
 }
 
@@ -496,7 +526,7 @@ proptest! {
         let sol = fitted_paneling(&problem, &kinds, random_offsets(&problem, offset_seed).into_iter().map(|o| o.into_iter().map(|x| x / problem.metres_per_unit).collect()).collect());
         prop_assume!(sol.panels.iter().enumerate().any(|(i, _)| sol.panel_kind(i) == MoldType::Custom));
         let ev = evaluate(&problem, &sol);
-        let report = paneling::io::report_build::build_report(&problem, &sol, &ev, [("total".to_string(), 0.0)].into());
+        let report = paneling::io::report_build::build_report(&problem, &sol, &ev, &paneling::quality::metrics::panel_areas_m2(&problem, &sol), [("total".to_string(), 0.0)].into());
         let out = check(&problem, &report);
         prop_assert!(out.problems.is_empty(), "{:?}", out.problems);
         let mm = problem.mm();

@@ -97,6 +97,19 @@ impl Surface {
         Hit { point: p, triangle: t, bary, normal: self.smooth_normal(t, bary), distance: (q - p).length() }
     }
 
+    /// Distance from `q` to F, given `bound` ≥ it (the distance of a point whose own distance
+    /// and offset from `q` are known, say): the BVH search starts with that bound and skips
+    /// every box beyond it, which makes it about a quarter faster than [`Surface::distance`]
+    /// for the points near F that the evaluation measures. Where rounding left the bound short,
+    /// the search runs unbounded.
+    pub fn distance_below(&self, q: DVec3, bound: f64) -> f64 {
+        let max = bound * (1.0 + 1e-9) + 1e-12;
+        match self.bvh.project_local_point_and_get_location_with_max_dist(v33(q), false, max) {
+            Some((proj, _)) => (q - v34(proj.point)).length(),
+            None => self.distance(q),
+        }
+    }
+
     /// Distance from `q` to F.
     pub fn distance(&self, q: DVec3) -> f64 {
         let (proj, _) = self.bvh.project_local_point_and_get_location(v33(q), false);
@@ -395,6 +408,20 @@ mod tests {
             }
         }
         Surface::new("test", v, t).unwrap()
+    }
+
+    #[test]
+    fn a_bounded_distance_is_the_distance() {
+        let s = grid(16, |u, v| DVec3::new(u, v, 0.3 * (4.0 * u).sin() * (3.0 * v).cos()));
+        for k in 0..200 {
+            let t = k as f64 * 0.618;
+            let q = DVec3::new(t.fract(), (t * 1.7).fract(), 0.4 * (t * 2.3).sin());
+            let d = s.distance(q);
+            // A bound from a nearby point on F, a loose one, and one rounding left short.
+            for bound in [(q - s.closest(q + DVec3::splat(0.01)).point).length(), 10.0 * d + 1.0, d * (1.0 - 1e-6)] {
+                assert_eq!(s.distance_below(q, bound.max(0.0)).to_bits(), d.to_bits(), "q {q}, bound {bound}");
+            }
+        }
     }
 
     #[test]

@@ -40,8 +40,9 @@ fn reported_point(problem: &Problem, sol: &Paneling, i: usize, c: DVec3, p: DVec
     }
 }
 
-/// The report of a solution. `seconds` must hold at least `total`.
-pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds: BTreeMap<String, f64>) -> Report {
+/// The report of a solution, its evaluation and its panels' areas (m², in panel order).
+/// `seconds` must hold at least `total`.
+pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, areas_m2: &[f64], seconds: BTreeMap<String, f64>) -> Report {
     let reuse = sol.reuse();
     // Extents in mold coordinates of all points of each mold's panels.
     let mut lo = vec![DVec3::splat(f64::INFINITY); sol.molds.len()];
@@ -89,7 +90,7 @@ pub fn build_report(problem: &Problem, sol: &Paneling, ev: &Evaluation, seconds:
                 kind: sol.panel_kind(id).name().into(),
                 rotation: rows(&p.motion.rotation),
                 translation: arr(p.motion.translation),
-                area_m2: e.area_m2,
+                area_m2: areas_m2[id],
                 max_divergence_mm: e.max_divergence_mm,
                 max_kink_deg: e.max_kink_deg,
                 max_deviation_mm: e.max_deviation_mm,

@@ -32,7 +32,6 @@ pub struct SeamEval {
 
 #[derive(Debug, Clone, Default)]
 pub struct PanelEval {
-    pub area_m2: f64,
     pub max_divergence_mm: f64,
     pub max_kink_deg: f64,
     pub max_deviation_mm: f64,
@@ -104,6 +103,21 @@ pub fn custom_seam_point(problem: &Problem, f: usize, e: usize, c: DVec3) -> (DV
 /// Rounding allowance of every threshold comparison (mm or degrees).
 const TINY: f64 = 1e-9;
 
+/// The distance from F (model units) of `c`, curve point `k` of edge `e` as a paneling has it.
+/// Where the curve network leaves it as sampled, the problem measured it already (the same
+/// query, so the same value).
+fn curve_point_distance(problem: &Problem, e: usize, k: usize, c: DVec3) -> f64 {
+    let site = &problem.edges[e];
+    let unmoved = c.to_array().map(f64::to_bits) == site.curve_points[k].to_array().map(f64::to_bits);
+    if unmoved { site.sags[k] } else { problem.surface.distance(c) }
+}
+
+/// Each interior point `p` of a panel with its offset from the segment's sample it comes from
+/// and that sample's distance from F (model units).
+fn pe_points<'a>(points: &'a [DVec3], samples: &'a [DVec3], off_f: &'a [f64]) -> impl Iterator<Item = (DVec3, f64, f64)> + 'a {
+    points.iter().zip(samples).zip(off_f).map(|((&p, &q), &off)| (p, (p - q).length(), off))
+}
+
 /// Seam sample `k` of seam `e` (between panels `fi` and `fj`), measured as the report takes it.
 #[derive(Clone, Copy)]
 struct SampleMeasure {
@@ -112,8 +126,12 @@ struct SampleMeasure {
     pj: DVec3,
     div: f64,
     kink: f64,
-    /// Deviation (mm) of the curve point and of each panel's point.
+    /// Deviation (mm) of the curve point and of each panel's point; a panel point's is 0 where
+    /// it was not measured ([`SampleMeasure::measure_panels`]: it is then below its limit and
+    /// below the panel's largest).
     dev: [f64; 3],
+    /// The curve point's distance to F (model units).
+    dist_c: f64,
     kink_limit: f64,
     div_tol: f64,
     dev_tol: f64,
@@ -122,26 +140,57 @@ struct SampleMeasure {
 }
 
 impl SampleMeasure {
-    fn new(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> Self {
+    /// The sample's points, normals and the curve point's deviation; the panel points'
+    /// deviations follow in [`SampleMeasure::measure_panels`].
+    fn placed(problem: &Problem, sol: &Paneling, e: usize, k: usize, fi: usize, fj: usize) -> Self {
         let mm = problem.mm();
         let c = sol.curve_point(problem, e, k);
         let (pi, ni) = seam_project(problem, sol, fi, e, c);
         let (pj, nj) = seam_project(problem, sol, fj, e, c);
         let kink = angle_deg(ni, nj);
         let kink_limit = problem.kink_limit(e, k);
-        let dev = [c, pi, pj].map(|x| problem.surface.distance(x) / mm);
+        let dist_c = curve_point_distance(problem, e, k, c);
         SampleMeasure {
             c,
             pi,
             pj,
             div: (pi - pj).length() / mm,
             kink,
-            dev,
+            dev: [dist_c / mm, 0.0, 0.0],
+            dist_c,
             kink_limit,
             div_tol: problem.divergence_limit_mm(e, k),
             dev_tol: problem.deviation_limit_mm(e, k),
             bad_kink: problem.layout.edges[e].sharp.is_none() && kink > kink_limit + TINY,
         }
+    }
+
+    /// The least deviation (mm) the panel point on side `side` (0: `pi`, 1: `pj`) can have:
+    /// F is within the curve point's distance of the curve point, so the panel point is at
+    /// least its offset from the curve point less that distance from F.
+    fn floor(&self, problem: &Problem, side: usize) -> f64 {
+        let p = if side == 0 { self.pi } else { self.pj };
+        ((p - self.c).length() - self.dist_c) / problem.mm()
+    }
+
+    /// Measures each panel point's deviation, except where no value it can have changes a
+    /// verdict or a maximum: at most its offset from the curve point plus the curve point's
+    /// distance from F, that bound under the limit and below `floor` of its panel — the
+    /// largest [`SampleMeasure::floor`] of the panel's seam samples. The sample with that
+    /// floor is measured (its bound is at least its floor), and its deviation is at least the
+    /// floor, so the panel's largest deviation, and every verdict, are those of measuring all.
+    fn measure_panels(mut self, problem: &Problem, floor: [f64; 2]) -> Self {
+        let mm = problem.mm();
+        for (side, p) in [self.pi, self.pj].into_iter().enumerate() {
+            let bound = self.dist_c + (p - self.c).length();
+            let bound_mm = bound / mm;
+            self.dev[1 + side] = if bound_mm <= self.dev_tol && bound_mm + TINY <= floor[side] {
+                0.0
+            } else {
+                problem.surface.distance_below(p, bound) / mm
+            };
+        }
+        self
     }
 
     /// Whether it fails a criterion: divergence, kink (not on sharp seams), or the deviation
@@ -201,6 +250,23 @@ fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, f
     dev_c > tol || [pi, pj].iter().any(|&p| dev_c + (p - c).length() / mm > tol && problem.surface.distance(p) / mm > tol)
 }
 
+/// The area (m²) of a panel whose mesh (at [`MESH_RESOLUTION`]) is `verts`, `tris`: the
+/// report's panel area.
+pub fn mesh_area_m2(problem: &Problem, verts: &[DVec3], tris: &[[u32; 3]]) -> f64 {
+    mesh_area(verts, tris) * problem.metres_per_unit * problem.metres_per_unit
+}
+
+/// Every panel's area (m², in panel order, `par`): for a report of a paneling whose meshes are
+/// not made otherwise. An evaluation leaves the areas out — the report of a solve takes them
+/// from the meshes it makes anyway, and the solver's evaluations (two to four a solve, and the
+/// frontier's take-over) have no use for them.
+pub fn panel_areas_m2(problem: &Problem, sol: &Paneling) -> Vec<f64> {
+    crate::par::map_range(0..sol.panels.len(), |i| {
+        let (v, t) = sol.panel_mesh(problem, i, MESH_RESOLUTION);
+        mesh_area_m2(problem, &v, &t)
+    })
+}
+
 /// Evaluates a solution: every seam sample, every panel's interior points.
 pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mm = problem.mm();
@@ -211,9 +277,23 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
     let mut bad_panels = vec![false; np];
     // Every seam sample measured in parallel (`par`, in seam order), then gathered in order.
     let seams: Vec<(usize, &crate::geom::layout::Edge)> = problem.layout.seams().collect();
-    let measured = crate::par::map(&seams, |&(e, edge)| {
+    let placed = crate::par::map(&seams, |&(e, edge)| {
         let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
-        (0..problem.edges[e].curve_points.len()).map(|k| SampleMeasure::new(problem, sol, e, k, fi, fj)).collect::<Vec<_>>()
+        (0..problem.edges[e].curve_points.len()).map(|k| SampleMeasure::placed(problem, sol, e, k, fi, fj)).collect::<Vec<_>>()
+    });
+    // Per panel, the least its largest seam-sample deviation can be (see `measure_panels`).
+    let mut floor = vec![f64::NEG_INFINITY; np];
+    for ((_, edge), measures) in seams.iter().zip(&placed) {
+        for m in measures {
+            for side in 0..2 {
+                let f = &mut floor[edge.faces[side] as usize];
+                *f = f.max(m.floor(problem, side));
+            }
+        }
+    }
+    let measured = crate::par::map_range(0..seams.len(), |s| {
+        let faces = [0, 1].map(|side| floor[seams[s].1.faces[side] as usize]);
+        placed[s].iter().map(|m| m.measure_panels(problem, faces)).collect::<Vec<_>>()
     });
     for (&(e, edge), measures) in seams.iter().zip(measured) {
         let (fi, fj) = (edge.faces[0] as usize, edge.faces[1] as usize);
@@ -235,7 +315,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         let custom_pair = sol.panel_kind(fi) == MoldType::Custom && sol.panel_kind(fj) == MoldType::Custom;
         let mut worst_custom_kink: f64 = 0.0;
         for sm in measures {
-            let SampleMeasure { c, pi, pj, div, kink, dev: [dev_c, dev_i, dev_j], kink_limit: limit, div_tol, dev_tol, bad_kink } = sm;
+            let SampleMeasure { c, pi, pj, div, kink, dev: [dev_c, dev_i, dev_j], kink_limit: limit, div_tol, dev_tol, bad_kink, .. } = sm;
             if sm.violates() {
                 violations += 1;
                 bad_panels[fi] = true;
@@ -281,16 +361,20 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
         let mut bad = false;
         let seg = &problem.segments[sol.panels[i].segment];
         let dev_tol = problem.segment_deviation_limit_mm(sol.panels[i].segment);
-        for (&q, off) in seg.points[..seg.interior].iter().zip(&seg.off_f) {
-            let (p, _) = sol.project(problem, i, q);
-            pe.interior_points.push(p);
-            // q is `off` from F, so p's deviation is at most |p − q| + off: where that bound
-            // can change neither the panel's maximum nor the verdict, F is not searched.
-            let bound = ((p - q).length() + off) / mm;
-            if bound + TINY <= pe.max_deviation_mm && bound <= dev_tol {
+        pe.interior_points = seg.points[..seg.interior].iter().map(|&q| sol.project(problem, i, q).0).collect();
+        // q is `off` from F, so p's deviation is at least |p − q| − off and at most |p − q| +
+        // off. The largest of the lower bounds is one the panel's largest deviation reaches
+        // (the point it comes from is measured: its upper bound is above it), so where a
+        // point's upper bound is below that or the seams' largest, and under the limit, it can
+        // change neither the panel's maximum nor the verdict, and F is not searched.
+        let interior = || pe_points(&pe.interior_points, &seg.points[..seg.interior], &seg.off_f);
+        let floor = interior().map(|(_, reach, off)| (reach - off) / mm).fold(pe.max_deviation_mm, f64::max);
+        for (p, reach, off) in interior() {
+            let bound = (reach + off) / mm;
+            if bound + TINY <= floor.max(pe.max_deviation_mm) && bound <= dev_tol {
                 continue;
             }
-            let dev = problem.surface.distance(p) / mm;
+            let dev = problem.surface.distance_below(p, reach + off) / mm;
             if dev > dev_tol + TINY {
                 violations += 1;
                 bad = true;
@@ -302,8 +386,9 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 continue;
             }
             for k in 0..problem.edges[e as usize].curve_points.len() {
-                let (p, _) = sol.project(problem, i, sol.curve_point(problem, e as usize, k));
-                let dev = problem.surface.distance(p) / mm;
+                let c = sol.curve_point(problem, e as usize, k);
+                let (p, _) = sol.project(problem, i, c);
+                let dev = problem.surface.distance_below(p, curve_point_distance(problem, e as usize, k, c) + (p - c).length()) / mm;
                 let dev_tol = problem.deviation_limit_mm(e as usize, k);
                 if dev > dev_tol + TINY {
                     violations += 1;
@@ -312,8 +397,6 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 pe.max_deviation_mm = pe.max_deviation_mm.max(dev);
             }
         }
-        let (v, t) = sol.panel_mesh(problem, i, MESH_RESOLUTION);
-        pe.area_m2 = mesh_area(&v, &t) * problem.metres_per_unit * problem.metres_per_unit;
         (pe, violations, bad)
     });
     for (i, (pe, v, bad)) in per_panel.into_iter().enumerate() {

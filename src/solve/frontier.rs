@@ -19,7 +19,7 @@ use crate::io::project::Project;
 use crate::io::report::{Report, Summary};
 use crate::io::report_build::build_report;
 use crate::problem::Problem;
-use crate::quality::metrics::evaluate;
+use crate::quality::metrics::{evaluate, panel_areas_m2};
 use crate::solution::Paneling;
 
 use super::{solve_problem_warm, Method, NoProgress, Options, Progress};
@@ -188,7 +188,7 @@ fn merge_row(base: &Project, grid: &Grid, cold: &[Option<ColdPoint>], d: usize, 
                 (*i, *cost, p, evaluate(&problem, p))
             }
         };
-        let report = build_report(&problem, p, &ev, BTreeMap::from([("total".to_string(), 0.0)]));
+        let report = build_report(&problem, p, &ev, &panel_areas_m2(&problem, p), BTreeMap::from([("total".to_string(), 0.0)]));
         let point = FrontierPoint {
             kink_deg: grid.kink_deg[k],
             divergence_mm: grid.divergence_mm[d],

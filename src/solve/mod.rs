@@ -24,7 +24,7 @@ use crate::io::project::Project;
 use crate::io::report::Report;
 use crate::io::report_build::build_report;
 use crate::problem::Problem;
-use crate::quality::metrics::{evaluate, Evaluation, MESH_RESOLUTION};
+use crate::quality::metrics::{evaluate, mesh_area_m2, Evaluation, MESH_RESOLUTION};
 use crate::solution::Paneling;
 
 pub use warm::Warm;
@@ -449,8 +449,9 @@ pub fn finish_evaluated(problem: &Problem, paneling: &Paneling, ev: Evaluation, 
         let (positions, triangles) = paneling.panel_mesh(problem, i, MESH_RESOLUTION);
         PanelMesh { positions, triangles }
     });
+    let areas: Vec<f64> = panel_meshes.iter().map(|m| mesh_area_m2(problem, &m.positions, &m.triangles)).collect();
     seconds.insert("total".to_string(), clock.seconds());
-    let report = build_report(problem, paneling, &ev, seconds.clone());
+    let report = build_report(problem, paneling, &ev, &areas, seconds.clone());
     let seam_kink_deg = ev.seams.into_iter().map(|s| s.kink_deg).collect();
     Solution { report, panel_meshes, paneling: paneling.clone(), seam_kink_deg }
 }
