@@ -98,6 +98,37 @@ impl Fan {
         out
     }
 
+    /// For each vertex of [`Fan::mesh`]`(m_mesh)` of a fan of `n` corners, the index of a
+    /// point of [`Fan::interior_chord_points`]`(m_interior)` next to it in the fan's
+    /// barycentric grid (the same fan triangle, the nearest row and column; the centre for the
+    /// mesh's centre): the render geometry bounds a panel vertex's deviation by the interior
+    /// sample beside it. Depends only on the three counts.
+    pub fn nearest_interior(n: usize, m_mesh: usize, m_interior: usize) -> Vec<usize> {
+        let mi = m_interior.max(2);
+        let per_triangle = mi * (mi - 1) / 2;
+        // Interior rows i = 1..mi (from the outer edge to the centre), each of mi − i points.
+        let row_start = |i: usize| (1..i).map(|r| mi - r).sum::<usize>();
+        let mut out = Vec::with_capacity(n * (m_mesh + 1) * (m_mesh + 2) / 2);
+        for k in 0..n {
+            for i in 0..=m_mesh {
+                for j in 0..=(m_mesh - i) {
+                    let row = (i * mi + m_mesh / 2) / m_mesh.max(1);
+                    if row >= mi {
+                        out.push(0);
+                        continue;
+                    }
+                    let row = row.max(1);
+                    let col = (j * mi + m_mesh / 2) / m_mesh.max(1);
+                    // Past the row's last point the vertex is by the edge towards the next
+                    // corner, which the next fan triangle's row starts on.
+                    let (t, col) = if col > mi - row - 1 { ((k + 1) % n, 0) } else { (k, col) };
+                    out.push(1 + t * per_triangle + row_start(row) + col);
+                }
+            }
+        }
+        out
+    }
+
     /// A triangle mesh of the fan at resolution `m` (chord space): vertices and triangles.
     /// Boundary vertices lie on the chords between corners.
     pub fn mesh(&self, m: usize) -> (Vec<DVec3>, Vec<[u32; 3]>) {
@@ -147,5 +178,23 @@ mod tests {
         assert_eq!(t.len(), 4 * 9);
         let area: f64 = t.iter().map(|t| 0.5 * (v[t[1] as usize] - v[t[0] as usize]).cross(v[t[2] as usize] - v[t[0] as usize]).z).sum();
         assert!((area - 1.0).abs() < 1e-12, "area {area}");
+    }
+
+    #[test]
+    fn each_mesh_vertex_has_an_interior_point_beside_it() {
+        let fan = Fan { centre: DVec3::new(0.5, 0.5, 0.0), corners: vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y] };
+        for (m_mesh, m_interior) in [(4, 6), (4, 7), (3, 2), (4, 4), (6, 3)] {
+            let (verts, _) = fan.mesh(m_mesh);
+            let pts = fan.interior_chord_points(m_interior);
+            let near = Fan::nearest_interior(4, m_mesh, m_interior);
+            assert_eq!(near.len(), verts.len());
+            // Within one step of the interior grid (the triangle's legs are 0.5 and √0.5 long).
+            let step = 0.71 / m_interior as f64;
+            for (v, &i) in verts.iter().zip(&near) {
+                assert!(i < pts.len());
+                let best = pts.iter().map(|p| p.distance(*v)).fold(f64::INFINITY, f64::min);
+                assert!(pts[i].distance(*v) <= best + step + 1e-12, "{m_mesh}/{m_interior}: vertex {v}: {} vs nearest {best}", pts[i].distance(*v));
+            }
+        }
     }
 }

@@ -15,7 +15,9 @@ use glam::DVec3;
 use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use wasm_bindgen::JsValue;
 
+use crate::geom::sampling::Fan;
 use crate::problem::Problem;
+use crate::quality::metrics::MESH_RESOLUTION;
 
 use crate::io::export::PanelMesh;
 use crate::solve::Solution;
@@ -92,7 +94,8 @@ impl DeviationCache {
     /// Appends to `out` the deviation (mm) at each vertex of `positions`, the mesh of
     /// `segment`'s panel: from the cache where that mesh is the one measured before, else
     /// measured (and kept). Returns whether they came from the cache.
-    fn extend(&mut self, problem: &Problem, segment: Option<usize>, positions: &[DVec3], out: &mut Vec<f32>) -> bool {
+    /// `bound(j)` is at least vertex j's distance from F (model units), and speeds its search.
+    fn extend(&mut self, problem: &Problem, segment: Option<usize>, positions: &[DVec3], mut bound: impl FnMut(usize) -> f64, out: &mut Vec<f32>) -> bool {
         let mm = problem.mm();
         if self.mm.to_bits() != mm.to_bits() || self.by_segment.len() != problem.segments.len() {
             *self = DeviationCache { mm, by_segment: vec![None; problem.segments.len()] };
@@ -105,7 +108,7 @@ impl DeviationCache {
                 return true;
             }
         }
-        let dev: Vec<f32> = positions.iter().map(|v| (problem.surface.distance(*v) / mm) as f32).collect();
+        let dev: Vec<f32> = positions.iter().enumerate().map(|(j, v)| (problem.surface.distance_below(*v, bound(j)) / mm) as f32).collect();
         out.extend_from_slice(&dev);
         if let Some(slot) = slot {
             *slot = Some((positions.to_vec(), dev));
@@ -122,17 +125,42 @@ struct Sample {
     importance: f64,
 }
 
-fn idw(samples: &[&Sample], p: DVec3, value: impl Fn(&Sample) -> Option<f64>) -> f32 {
-    let (mut w, mut s) = (0.0, 0.0);
+/// The inverse-distance-weighted divergence, kink and importance of `samples` at `p` (each
+/// sample's weight computed once for the three).
+fn idw(samples: &[&Sample], p: DVec3) -> [f32; 3] {
+    let (mut w, mut div, mut imp) = (0.0, 0.0, 0.0);
+    let (mut w_kink, mut kink) = (0.0, 0.0);
     for q in samples {
-        if let Some(v) = value(q) {
-            let d2 = q.at.distance_squared(p).max(1e-12);
-            let wi = 1.0 / (d2 * d2);
-            w += wi;
-            s += wi * v;
+        let d2 = q.at.distance_squared(p).max(1e-12);
+        let wi = 1.0 / (d2 * d2);
+        w += wi;
+        div += wi * q.divergence;
+        imp += wi * q.importance;
+        if let Some(k) = q.kink {
+            w_kink += wi;
+            kink += wi * k;
         }
     }
-    if w > 0.0 { (s / w) as f32 } else { 0.0 }
+    let mean = |s: f64, w: f64| if w > 0.0 { (s / w) as f32 } else { 0.0 };
+    [mean(div, w), mean(kink, w_kink), mean(imp, w)]
+}
+
+/// Per vertex of panel `pid`'s mesh, a bound of its distance from F (model units): its offset
+/// from the panel's interior point beside it ([`Fan::nearest_interior`]), plus that point's
+/// offset from the segment's sample it comes from, plus the sample's distance from F. Infinite
+/// where the report holds no interior points for the panel.
+fn deviation_bounds(problem: &Problem, sol: &Solution, pid: usize, positions: &[DVec3]) -> Vec<f64> {
+    let none = || vec![f64::INFINITY; positions.len()];
+    let (Some(panel), Some(interior)) = (sol.paneling.panels.get(pid), sol.report.interior_points.get(pid)) else { return none() };
+    let seg = &problem.segments[panel.segment];
+    let near = Fan::nearest_interior(seg.fan.corners.len(), MESH_RESOLUTION, seg.fan_resolution);
+    if near.len() != positions.len() || interior.len() != seg.interior || near.iter().any(|&i| i >= seg.interior) {
+        return none();
+    }
+    positions.iter().zip(&near).map(|(v, &i)| {
+        let p = DVec3::from_array(interior[i]);
+        v.distance(p) + p.distance(seg.points[i]) + seg.off_f[i]
+    }).collect()
 }
 
 /// Builds the render geometry of `sol`, solved from `problem` (built from `project`); the
@@ -180,13 +208,17 @@ pub fn build(project: &Project, problem: &Problem, sol: &Solution, deviations: &
         let base = (g.positions.len() / 3) as u32;
         let own: Vec<&Sample> = samples[pid].iter().collect();
         let segment = sol.paneling.panels.get(pid).map(|p| p.segment);
-        g.reused += deviations.extend(problem, segment, &m.positions, &mut dev) as usize;
+        // The bounds only where the deviations are measured (the cache has none for this mesh).
+        let mut bounds = None;
+        let bound = |j: usize| bounds.get_or_insert_with(|| deviation_bounds(problem, sol, pid, &m.positions))[j];
+        g.reused += deviations.extend(problem, segment, &m.positions, bound, &mut dev) as usize;
         for (v, n) in m.positions.iter().zip(&normals[pid]) {
             push3(&mut g.positions, *v - c);
             push3(&mut g.normals, *n);
-            div.push(idw(&own, *v, |s| Some(s.divergence)));
-            kink.push(idw(&own, *v, |s| s.kink));
-            imp.push(idw(&own, *v, |s| Some(s.importance)));
+            let [d, k, i] = idw(&own, *v);
+            div.push(d);
+            kink.push(k);
+            imp.push(i);
         }
         for t in &m.triangles {
             g.indices.extend(t.iter().map(|i| base + i));
