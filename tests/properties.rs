@@ -386,21 +386,9 @@ proptest! {
         for (i, pe) in ev.panels.iter().enumerate() {
             let f = sol.panels[i].segment;
             let limit = problem.segment_deviation_limit_mm(f);
-            violations += pe.interior_points.iter().filter(|&&q| problem.surface.distance(q) / mm > limit + tiny).count();
-            for &e in &problem.layout.face_edges[f] {
-                let e = e as usize;
-                if problem.layout.edges[e].is_seam() {
-                    continue;
-                }
-                for k in 0..problem.edges[e].curve_points.len() {
-                    let (q, _) = sol.project(&problem, i, sol.curve_point(&problem, e, k));
-                    violations += (problem.surface.distance(q) / mm > problem.deviation_limit_mm(e, k) + tiny) as usize;
-                }
-            }
-        }
-        prop_assert_eq!(ev.violations, violations, "violations");
-        for (i, pe) in ev.panels.iter().enumerate() {
-            let mut direct: f64 = pe.interior_points.iter().map(|&q| problem.surface.distance(q) / mm).fold(0.0, f64::max);
+            let interior: Vec<f64> = pe.interior_points.iter().map(|&q| problem.surface.distance(q) / mm).collect();
+            violations += interior.iter().filter(|&&d| d > limit + tiny).count();
+            let mut direct: f64 = interior.iter().copied().fold(0.0, f64::max);
             for s in ev.seams.iter() {
                 for (k, side) in s.panels.iter().enumerate() {
                     if *side == i {
@@ -410,7 +398,6 @@ proptest! {
                 }
             }
             // And the panel's points at the layout's rim (boundary edges' samples).
-            let f = sol.panels[i].segment;
             for &e in &problem.layout.face_edges[f] {
                 let e = e as usize;
                 if problem.layout.edges[e].is_seam() {
@@ -418,13 +405,16 @@ proptest! {
                 }
                 for k in 0..problem.edges[e].curve_points.len() {
                     let (q, _) = sol.project(&problem, i, sol.curve_point(&problem, e, k));
-                    direct = direct.max(problem.surface.distance(q) / mm);
+                    let d = problem.surface.distance(q) / mm;
+                    violations += (d > problem.deviation_limit_mm(e, k) + tiny) as usize;
+                    direct = direct.max(d);
                 }
             }
             prop_assert_eq!(pe.max_deviation_mm, direct, "panel {}", i);
             overall = overall.max(direct);
             prop_assert_eq!(paneling::quality::metrics::panel_violates(&problem, &sol, i), ev.bad_panels[i], "panel {}", i);
         }
+        prop_assert_eq!(ev.violations, violations, "violations");
         prop_assert_eq!(ev.max_deviation_mm, overall, "overall");
     }
 }

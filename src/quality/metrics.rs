@@ -112,6 +112,14 @@ fn curve_point_distance(problem: &Problem, e: usize, k: usize, c: DVec3) -> f64 
     if unmoved { site.sags[k] } else { problem.surface.distance(c) }
 }
 
+/// The deviation (mm) of panel `i`'s point at curve point `k` of boundary edge `e` (the layout's
+/// rim), its search started from the curve point's distance plus the point's offset from it.
+fn rim_deviation_mm(problem: &Problem, sol: &Paneling, i: usize, e: usize, k: usize) -> f64 {
+    let c = sol.curve_point(problem, e, k);
+    let (p, _) = sol.project(problem, i, c);
+    problem.surface.distance_below(p, curve_point_distance(problem, e, k, c) + (p - c).length()) / problem.mm()
+}
+
 /// Each interior point `p` of a panel with its offset from the segment's sample it comes from
 /// and that sample's distance from F (model units).
 fn pe_points<'a>(points: &'a [DVec3], samples: &'a [DVec3], off_f: &'a [f64]) -> impl Iterator<Item = (DVec3, f64, f64)> + 'a {
@@ -213,8 +221,7 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
             let bad = if edge.is_seam() {
                 seam_sample_violates(problem, sol, e, k, edge.faces[0] as usize, edge.faces[1] as usize)
             } else {
-                let (p, _) = sol.project(problem, i, sol.curve_point(problem, e, k));
-                problem.surface.distance(p) / mm > problem.deviation_limit_mm(e, k) + TINY
+                rim_deviation_mm(problem, sol, i, e, k) > problem.deviation_limit_mm(e, k) + TINY
             };
             if bad {
                 return true;
@@ -227,7 +234,8 @@ pub fn panel_violates(problem: &Problem, sol: &Paneling, i: usize) -> bool {
     // |p − q| + off_f: F is searched only where that bound is over the margin.
     seg.points[..seg.interior].iter().zip(&seg.off_f).any(|(&q, off)| {
         let p = sol.project(problem, i, q).0;
-        ((p - q).length() + off) / mm > dev_tol + TINY && problem.surface.distance(p) / mm > dev_tol + TINY
+        let bound = (p - q).length() + off;
+        bound / mm > dev_tol + TINY && problem.surface.distance_below(p, bound) / mm > dev_tol + TINY
     })
 }
 
@@ -246,8 +254,9 @@ fn seam_sample_violates(problem: &Problem, sol: &Paneling, e: usize, k: usize, f
         return true;
     }
     let tol = problem.deviation_limit_mm(e, k) + TINY;
-    let dev_c = problem.surface.distance(c) / mm;
-    dev_c > tol || [pi, pj].iter().any(|&p| dev_c + (p - c).length() / mm > tol && problem.surface.distance(p) / mm > tol)
+    let dist_c = curve_point_distance(problem, e, k, c);
+    let dev_c = dist_c / mm;
+    dev_c > tol || [pi, pj].iter().any(|&p| dev_c + (p - c).length() / mm > tol && problem.surface.distance_below(p, dist_c + (p - c).length()) / mm > tol)
 }
 
 /// The area (m²) of a panel whose mesh (at [`MESH_RESOLUTION`]) is `verts`, `tris`: the
@@ -386,9 +395,7 @@ pub fn evaluate(problem: &Problem, sol: &Paneling) -> Evaluation {
                 continue;
             }
             for k in 0..problem.edges[e as usize].curve_points.len() {
-                let c = sol.curve_point(problem, e as usize, k);
-                let (p, _) = sol.project(problem, i, c);
-                let dev = problem.surface.distance_below(p, curve_point_distance(problem, e as usize, k, c) + (p - c).length()) / mm;
+                let dev = rim_deviation_mm(problem, sol, i, e as usize, k);
                 let dev_tol = problem.deviation_limit_mm(e as usize, k);
                 if dev > dev_tol + TINY {
                     violations += 1;
