@@ -436,9 +436,10 @@ impl Renderer {
             pass.draw(0..3, 0..1);
         }
         if self.view.ground {
-            pass.set_pipeline(&self.pipes.ground);
+            let (ground, shadow) = self.pipes.ground(&self.device);
+            pass.set_pipeline(ground);
             pass.draw(0..6, 0..1);
-            pass.set_pipeline(&self.pipes.shadow);
+            pass.set_pipeline(shadow);
             pass.set_stencil_reference(0);
             if let Some(p) = &self.panels {
                 pass.set_vertex_buffer(0, p.pos.slice(..));

@@ -1,7 +1,13 @@
 //! The render pipelines (background, ground, contact shadow, panels, reference-surface ghost,
 //! lines) over one shared uniform bind group layout, for one colour format and sample count.
+//! The ground and the shadow, off by default, are made the first time a frame draws them: each
+//! pipeline is a shader compile (in the GPU process; on WebGL2 also a GLSL translation in the
+//! page's wasm) that a page opening on a machine without a GPU pays out of the cores its
+//! solver runs on.
 //! Shaders are embedded from `shaders/*.wgsl` with `include_str!`, each after
 //! `shaders/common.wgsl` (the uniform block and the lighting model).
+
+use std::cell::OnceCell;
 
 use wgpu::{
     BlendState, ColorTargetState, ColorWrites, CompareFunction, DepthStencilState, Device, FragmentState,
@@ -21,8 +27,12 @@ pub struct Pipelines {
     pub layout: wgpu::BindGroupLayout,
     pub samples: u32,
     pub background: RenderPipeline,
-    pub ground: RenderPipeline,
-    pub shadow: RenderPipeline,
+    /// The ground disc and the contact shadow, made on first use ([`Pipelines::ground`]).
+    ground: OnceCell<(RenderPipeline, RenderPipeline)>,
+    /// What [`Pipelines::ground`] makes them from.
+    pipeline_layout: wgpu::PipelineLayout,
+    scene: ShaderModule,
+    target: Target,
     pub panels: RenderPipeline,
     pub ghost: RenderPipeline,
     pub lines: RenderPipeline,
@@ -138,19 +148,34 @@ impl Pipelines {
         let panel_buffers = [vb(12, a0), vb(12, a1), vb(16, a2), vb(4, a3), vb(4, a4)];
         let ghost_buffers = [vb(12, a0), vb(12, a1)];
         let line_buffers = [vb(28, &A_LINE[..])];
-        let pos_only = [vb(12, a0)];
         let tri = PrimitiveTopology::TriangleList;
         let t = Target { format, samples };
         let alpha = Some(BlendState::ALPHA_BLENDING);
         Pipelines {
             background: pipeline(device, &pl, &scene_src, "vs_bg", "fs_bg", &[], tri, &t, None, Depth::Ignore),
-            ground: pipeline(device, &pl, &scene_src, "vs_ground", "fs_ground", &[], tri, &t, alpha, Depth::Ignore),
-            shadow: pipeline(device, &pl, &scene_src, "vs_shadow", "fs_shadow", &pos_only, tri, &t, alpha, Depth::StencilOnce),
             panels: pipeline(device, &pl, &panels_src, "vs_main", "fs_main", &panel_buffers, tri, &t, None, Depth::Write),
             ghost: pipeline(device, &pl, &panels_src, "vs_ghost", "fs_ghost", &ghost_buffers, tri, &t, alpha, Depth::Test),
             lines: pipeline(device, &pl, &lines_src, "vs_main", "fs_main", &line_buffers, PrimitiveTopology::LineList, &t, alpha, Depth::Write),
+            ground: OnceCell::new(),
+            pipeline_layout: pl,
+            scene: scene_src,
+            target: t,
             layout,
             samples,
         }
+    }
+
+    /// The ground disc's pipeline and the contact shadow's, made the first time they are asked
+    /// for.
+    pub fn ground(&self, device: &Device) -> &(RenderPipeline, RenderPipeline) {
+        self.ground.get_or_init(|| {
+            let (pl, scene, t) = (&self.pipeline_layout, &self.scene, &self.target);
+            let pos_only = [Some(VertexBufferLayout { array_stride: 12, step_mode: VertexStepMode::Vertex, attributes: &A_POS[..] })];
+            let (tri, alpha) = (PrimitiveTopology::TriangleList, Some(BlendState::ALPHA_BLENDING));
+            (
+                pipeline(device, pl, scene, "vs_ground", "fs_ground", &[], tri, t, alpha, Depth::Ignore),
+                pipeline(device, pl, scene, "vs_shadow", "fs_shadow", &pos_only, tri, t, alpha, Depth::StencilOnce),
+            )
+        })
     }
 }
