@@ -2,7 +2,7 @@
 // canvas, for the facade example, over N fresh page loads (a new browser context each: no
 // autosaved session, no HTTP cache) per backend; prints every time and the median as `# ` lines.
 //
-//   node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--json out.json]
+//   node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit] [--json out.json]
 //
 // After `bash scripts/build.sh` (serves dist/, or $PANELING_DIST). tests/browser/first-paneling.test.mjs
 // calls `measureFirstPaneling` below. What a load measures: the page's own `metrics().firstPaneling`,
@@ -11,9 +11,17 @@
 // then checks the canvas is not blank. Also reported: the solve in the worker (`metrics().solves[0]`)
 // and the rest (first paneling − solve, per load: what the page itself adds) and the page's
 // own boot marks (`metrics().boot`, ms since navigation start).
+//
+// `--revisit` measures a returning visitor instead: per run a new browser profile (its own
+// user-data directory) and a server that lets it cache for ten minutes (`Cache-Control:
+// max-age=600`, as GitHub Pages sends), a first visit, a pause while V8 writes its cache of
+// the wasm code it compiled, then a second visit in the same profile; both with `?fresh`, so
+// the second opens the example as the first did rather than the autosaved session.
 import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { serve, launch, openPage, waitState, canvasStats } from '../tests/browser/helpers.mjs';
+import { serve, launch, launchProfile, openPage, waitState, canvasStats } from '../tests/browser/helpers.mjs';
 
 export const median = (v) => {
   const s = [...v].sort((a, b) => a - b);
@@ -49,6 +57,60 @@ export async function measureFirstPaneling({ browser, srv, backend, runs = 5, ex
   return { backend, example, times, solves, overheads, boots, frames, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
 }
 
+/// The first paneling of one visit in `context` (errors as measureFirstPaneling's).
+async function visit(context, srv, backend, example, what) {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  try {
+    const q = new URLSearchParams({ example, fresh: '' });
+    if (backend === 'webgl2') q.set('backend', 'webgl2');
+    await page.goto(`${srv.url}?${q}`);
+    await waitState(page, 'done,error');
+    await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
+    const m = await page.evaluate(() => window.paneling.metrics());
+    const px = await canvasStats(page);
+    if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${backend} ${what}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
+    if (errors.length) throw new Error(`${backend} ${what}: page errors: ${errors.join('; ')}`);
+    return { time: m.firstPaneling, solve: m.solves[0] };
+  } finally {
+    await page.close();
+  }
+}
+
+/// Per run, a first and a second visit in a new profile (see `--revisit` above). Returns
+/// {backend, example, first, later, medianFirst, medianLater} (first/later: {time, solve} per run).
+export async function measureRevisit({ backend, runs = 5, example = 'facade' }) {
+  const srv = await serve('/app/', { cache: 'max-age=600' });
+  const first = [], later = [];
+  try {
+    for (let i = 0; i < runs; i++) {
+      const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'paneling-profile-'));
+      const context = await launchProfile(backend, dir);
+      try {
+        first.push(await visit(context, srv, backend, example, `run ${i + 1}, first visit`));
+        // V8 writes the code cache a while after the tier-up settles.
+        await new Promise((r) => setTimeout(r, 3000));
+        later.push(await visit(context, srv, backend, example, `run ${i + 1}, second visit`));
+      } finally {
+        await context.close();
+        fs.rmSync(dir, { recursive: true, force: true });
+      }
+    }
+  } finally {
+    await srv.close();
+  }
+  return { backend, example, first, later, medianFirst: median(first.map((v) => v.time)), medianLater: median(later.map((v) => v.time)) };
+}
+
+/// The `# ` line of a --revisit result.
+export function describeRevisit(r) {
+  const list = (a) => a.map((v) => sec(v.time)).join(', ');
+  return `# ${r.backend}: first paneling (${r.example}) on a first visit: median ${sec(r.medianFirst)} s [${list(r.first)}]; ` +
+    `on a second visit in the same profile (cached, max-age=600): median ${sec(r.medianLater)} s [${list(r.later)}]; ` +
+    `solving in the worker ${sec(median(r.first.map((v) => v.solve)))} → ${sec(median(r.later.map((v) => v.solve)))} s; ${r.first.length} runs`;
+}
+
 /// The `# ` line of one backend's result.
 export function describeResult(r) {
   return `# ${r.backend}: time to first paneling (${r.example}): median ${sec(r.median)} s over ${r.times.length} loads ` +
@@ -58,7 +120,7 @@ export function describeResult(r) {
 
 async function main() {
   const args = process.argv.slice(2);
-  const opt = { runs: 5, backends: ['webgpu', 'webgl2'], example: 'facade', json: null };
+  const opt = { runs: 5, backends: ['webgpu', 'webgl2'], example: 'facade', json: null, revisit: false };
   for (let i = 0; i < args.length; i++) {
     const v = () => { if (i + 1 >= args.length) throw new Error(`${args[i]} needs a value`); return args[++i]; };
     switch (args[i]) {
@@ -66,10 +128,21 @@ async function main() {
       case '--backends': opt.backends = v().split(','); break;
       case '--example': opt.example = v(); break;
       case '--json': opt.json = v(); break;
-      default: console.error(`unknown argument ${args[i]}\nusage: node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--json out.json]`); process.exit(2);
+      case '--revisit': opt.revisit = true; break;
+      default: console.error(`unknown argument ${args[i]}\nusage: node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit] [--json out.json]`); process.exit(2);
     }
   }
   if (!(Number.isInteger(opt.runs) && opt.runs >= 1)) throw new Error('--runs must be a whole number ≥ 1');
+  if (opt.revisit) {
+    const results = [];
+    for (const backend of opt.backends) {
+      const r = await measureRevisit({ backend, runs: opt.runs, example: opt.example });
+      console.log(describeRevisit(r));
+      results.push(r);
+    }
+    if (opt.json) fs.writeFileSync(opt.json, JSON.stringify(results, null, 1));
+    return;
+  }
   const srv = await serve('/app/');
   const results = [];
   try {

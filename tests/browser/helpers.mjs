@@ -20,7 +20,8 @@ const TYPES = {
 
 /// Serves dist/ (or `root`, e.g. an unzipped published site) under `prefix` (a sub-path, to
 /// check that every URL is relative). `hook(rel, res)` may answer a request itself (true).
-export function serve(prefix = '/app/', { root = DIST, hook = null } = {}) {
+/// `cache`: the Cache-Control header (no-store: every load as a first visit).
+export function serve(prefix = '/app/', { root = DIST, hook = null, cache = 'no-store' } = {}) {
   const server = http.createServer((req, res) => {
     const url = new URL(req.url, 'http://x');
     if (!url.pathname.startsWith(prefix)) { res.writeHead(404); res.end('outside the app'); return; }
@@ -28,7 +29,8 @@ export function serve(prefix = '/app/', { root = DIST, hook = null } = {}) {
     if (hook?.(rel, res)) return;
     const file = path.join(root, path.normalize(rel));
     if (!file.startsWith(root) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) { res.writeHead(404); res.end('not found'); return; }
-    res.writeHead(200, { 'content-type': TYPES[path.extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store' });
+    res.writeHead(200, { 'content-type': TYPES[path.extname(file)] ?? 'application/octet-stream', 'cache-control': cache,
+      ...(cache === 'no-store' ? {} : { 'last-modified': fs.statSync(file).mtime.toUTCString() }) });
     fs.createReadStream(file).pipe(res);
   });
   return new Promise((resolve) => server.listen(0, '127.0.0.1', () => {
@@ -51,6 +53,16 @@ export function launch(backend, { plain = false } = {}) {
   return chromium.launch({
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
     args: [...(plain ? BASE_ARGS : [...BASE_ARGS, ...WEBGPU_ARGS]), ...EXTRA_ARGS],
+  });
+}
+
+/// A browser on its own profile in `dir` (as a visitor's browser keeps one: its HTTP cache and
+/// V8's cache of compiled wasm outlive a page), with `launch`'s flags; returns its context.
+export function launchProfile(backend, dir) {
+  return chromium.launchPersistentContext(dir, {
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    viewport: { width: 1280, height: 800 },
+    args: [...BASE_ARGS, ...WEBGPU_ARGS, ...EXTRA_ARGS],
   });
 }
 
