@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use crate::cost::CostTable;
-use crate::geom::sampling::{edge_curve_points, normal_on_side, Fan};
+use crate::geom::sampling::{edge_curve_points, normal_on_side_within, Fan};
 use crate::geom::{Layout, Surface};
 use crate::io::error::{Error, ErrorKind, InputError};
 use crate::io::project::{ImportanceJson, Project, Thresholds};
@@ -193,8 +193,9 @@ impl Problem {
         // Edges and segments are sampled in parallel (`par`, in item order).
         let edges: Vec<SeamSite> = crate::par::map_range(0..layout.edges.len(), |e| {
             let [a, b] = layout.edges[e].vertices.map(|i| layout.vertices[i as usize]);
-            let curve_points = edge_curve_points(&surface, a, b, n);
-            let hits: Vec<_> = curve_points.iter().map(|&c| surface.closest(c)).collect();
+            let lifted = edge_curve_points(&surface, a, b, n);
+            let hits: Vec<_> = lifted.iter().map(|&(c, bound)| surface.closest_below(c, bound)).collect();
+            let curve_points: Vec<DVec3> = lifted.into_iter().map(|(c, _)| c).collect();
             SeamSite {
                 edge: e,
                 normals: hits.iter().map(|h| h.normal).collect(),
@@ -214,24 +215,27 @@ impl Problem {
         let sampled = crate::par::map_range(0..layout.faces.len(), |f| {
                 let fan = Fan::new(&surface, &layout, f);
                 let m = fan.resolution_for(INTERIOR_TARGET);
-                let mut points: Vec<DVec3> = fan.interior_chord_points(m).into_iter().map(|x| surface.closest_smooth(x).point).collect();
+                // Each search starts from a bound: a lifted point's offset from its foot, a
+                // nudged point's nudge plus its own distance (the same hits, found faster).
+                let lifted: Vec<(DVec3, f64)> = fan.interior_chord_points(m).into_iter().map(|x| surface.smooth_point(x)).collect();
+                let hits: Vec<_> = lifted.iter().map(|&(x, bound)| surface.closest_below(x, bound)).collect();
+                let mut points: Vec<DVec3> = lifted.into_iter().map(|(x, _)| x).collect();
                 let interior = points.len();
-                let hits: Vec<_> = points.iter().map(|&x| surface.closest(x)).collect();
                 let off_f: Vec<f64> = hits.iter().map(|h| h.distance).collect();
                 let mut normals: Vec<DVec3> = hits.iter().map(|h| h.normal).collect();
                 let mut sides = Vec::with_capacity(layout.face_edges[f].len());
                 for &e in &layout.face_edges[f] {
                     let (site, edge) = (&edges[e as usize], &layout.edges[e as usize]);
-                    let seen = |q: &DVec3| normal_on_side(&surface, *q, fan.centre);
-                    let at_curve: Vec<DVec3> = site.curve_points.iter().map(seen).collect();
-                    let at_feet: Vec<DVec3> = if edge.is_seam() && edge.sharp.is_none() { site.feet.iter().map(seen).collect() } else { Vec::new() };
+                    let seen = |(q, dist): (&DVec3, f64)| normal_on_side_within(&surface, *q, fan.centre, dist);
+                    let at_curve: Vec<DVec3> = site.curve_points.iter().zip(site.sags.iter().copied()).map(seen).collect();
+                    let at_feet: Vec<DVec3> = if edge.is_seam() && edge.sharp.is_none() { site.feet.iter().map(|q| seen((q, 0.0))).collect() } else { Vec::new() };
                     // skip the last sample: it is the next edge's first
                     let k = site.curve_points.len() - 1;
                     points.extend_from_slice(&site.curve_points[..k]);
                     normals.extend_from_slice(&at_curve[..k]);
                     sides.push((e as usize, at_curve, at_feet));
                 }
-                let centre_normal = surface.closest(fan.centre).normal;
+                let centre_normal = surface.closest_below(fan.centre, 0.0).normal;
                 (SegmentSamples { points, normals, interior, off_f, fan, fan_resolution: m, centre_normal }, sides)
             });
         let mut edges = edges;

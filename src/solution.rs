@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use crate::geom::sampling::normal_on_side;
+use crate::geom::sampling::normal_on_side_within;
 use crate::molds::{project_world, MoldType, Motion, Shape};
 use crate::problem::Problem;
 
@@ -69,7 +69,7 @@ impl Paneling {
         match self.molds[panel.mold].kind() {
             MoldType::Custom => {
                 let h = problem.surface.closest(q);
-                (h.point, normal_on_side(&problem.surface, h.point, centre))
+                (h.point, normal_on_side_within(&problem.surface, h.point, centre, 0.0))
             }
             _ => {
                 // Oriented by F's normal at the segment's centre: a panel turns by far less

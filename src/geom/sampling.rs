@@ -13,12 +13,19 @@ const SIDE_NUDGE: f64 = 1e-4;
 
 /// The smooth normal of F at `p` (a point on F), seen from the side of `toward`.
 pub fn normal_on_side(surface: &Surface, p: DVec3, toward: DVec3) -> DVec3 {
+    normal_on_side_within(surface, p, toward, f64::INFINITY)
+}
+
+/// [`normal_on_side`] for a point `p` known to lie within `dist` of F (0 for a point on F):
+/// the search for the nudged point starts from that bound plus the nudge.
+pub fn normal_on_side_within(surface: &Surface, p: DVec3, toward: DVec3, dist: f64) -> DVec3 {
     let d = toward - p;
     let len = d.length();
     if len < 1e-12 {
-        return surface.closest(p).normal;
+        return surface.closest_below(p, dist).normal;
     }
-    let h = surface.closest(p + d * (SIDE_NUDGE * (len.min(1.0) / len)));
+    let nudge = d * (SIDE_NUDGE * (len.min(1.0) / len));
+    let h = surface.closest_below(p + nudge, dist + nudge.length());
     let t = side_of_edge(surface, &h, d);
     let bary = surface.barycentric(t, p);
     surface.smooth_normal(t, bary)
@@ -51,11 +58,12 @@ fn side_of_edge(surface: &Surface, h: &super::surface::Hit, d: DVec3) -> usize {
 /// Curve points of one layout edge: `n` chord samples (endpoints included) projected onto F
 /// and lifted onto its smooth interpolation ([`Surface::lift`]): the curve network starts on
 /// the design surface rather than on its facets (a displacement of at most the facets' sagitta).
-pub fn edge_curve_points(surface: &Surface, a: DVec3, b: DVec3, n: usize) -> Vec<DVec3> {
+/// Each with its offset from the foot it was lifted from ([`Surface::smooth_point`]).
+pub fn edge_curve_points(surface: &Surface, a: DVec3, b: DVec3, n: usize) -> Vec<(DVec3, f64)> {
     (0..n)
         .map(|k| {
             let t = if n == 1 { 0.5 } else { k as f64 / (n - 1) as f64 };
-            surface.closest_smooth(a.lerp(b, t)).point
+            surface.smooth_point(a.lerp(b, t))
         })
         .collect()
 }

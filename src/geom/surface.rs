@@ -91,8 +91,31 @@ impl Surface {
     /// Closest point on F to `q`.
     pub fn closest(&self, q: DVec3) -> Hit {
         let (proj, (bt, _)) = self.bvh.project_local_point_and_get_location(v33(q), false);
+        self.hit(q, v34(proj.point), bt)
+    }
+
+    /// [`Surface::closest`], given `bound` ≥ the distance from `q` to F (a point's offset from
+    /// a foot on F, say): the BVH search skips every box beyond it (see
+    /// [`Surface::distance_below`]); the same hit. An infinite bound searches unbounded.
+    pub fn closest_below(&self, q: DVec3, bound: f64) -> Hit {
+        if !bound.is_finite() {
+            return self.closest(q);
+        }
+        match self.bvh.project_local_point_and_get_location_with_max_dist(v33(q), false, Self::search_bound(bound)) {
+            Some((proj, (bt, _))) => self.hit(q, v34(proj.point), bt),
+            None => self.closest(q),
+        }
+    }
+
+    /// The search radius for a distance bound: a little over it, so that rounding in the
+    /// bound's own sum does not leave the closest point just outside.
+    fn search_bound(bound: f64) -> f64 {
+        bound * (1.0 + 1e-9) + 1e-12
+    }
+
+    /// The hit of `q` whose closest point is `p` on BVH triangle `bt`.
+    fn hit(&self, q: DVec3, p: DVec3, bt: u32) -> Hit {
         let t = self.bvh_map[bt as usize] as usize;
-        let p = v34(proj.point);
         let bary = self.barycentric(t, p);
         Hit { point: p, triangle: t, bary, normal: self.smooth_normal(t, bary), distance: (q - p).length() }
     }
@@ -103,8 +126,7 @@ impl Surface {
     /// for the points near F that the evaluation measures. Where rounding left the bound short,
     /// the search runs unbounded.
     pub fn distance_below(&self, q: DVec3, bound: f64) -> f64 {
-        let max = bound * (1.0 + 1e-9) + 1e-12;
-        match self.bvh.project_local_point_and_get_location_with_max_dist(v33(q), false, max) {
+        match self.bvh.project_local_point_and_get_location_with_max_dist(v33(q), false, Self::search_bound(bound)) {
             Some((proj, _)) => (q - v34(proj.point)).length(),
             None => self.distance(q),
         }
@@ -162,6 +184,14 @@ impl Surface {
         let h = self.closest(q);
         let p = self.lift(h.triangle, h.bary);
         Hit { point: p, ..h }
+    }
+
+    /// [`Surface::closest_smooth`]'s point, and its offset from the foot on F it was lifted
+    /// from: a bound on its distance to F, for [`Surface::closest_below`].
+    pub fn smooth_point(&self, q: DVec3) -> (DVec3, f64) {
+        let h = self.closest(q);
+        let p = self.lift(h.triangle, h.bary);
+        (p, (p - h.point).length())
     }
 
     /// The point at barycentric coordinates of triangle `t`.
@@ -411,16 +441,23 @@ mod tests {
     }
 
     #[test]
-    fn a_bounded_distance_is_the_distance() {
+    fn a_bounded_search_finds_the_closest_point() {
         let s = grid(16, |u, v| DVec3::new(u, v, 0.3 * (4.0 * u).sin() * (3.0 * v).cos()));
+        let same = |a: &Hit, b: &Hit| a.point == b.point && a.triangle == b.triangle && a.normal == b.normal && a.distance.to_bits() == b.distance.to_bits();
         for k in 0..200 {
             let t = k as f64 * 0.618;
             let q = DVec3::new(t.fract(), (t * 1.7).fract(), 0.4 * (t * 2.3).sin());
-            let d = s.distance(q);
-            // A bound from a nearby point on F, a loose one, and one rounding left short.
-            for bound in [(q - s.closest(q + DVec3::splat(0.01)).point).length(), 10.0 * d + 1.0, d * (1.0 - 1e-6)] {
+            let (d, h) = (s.distance(q), s.closest(q));
+            // A bound from a nearby point on F, a loose one, one rounding left short, none.
+            for bound in [(q - s.closest(q + DVec3::splat(0.01)).point).length(), 10.0 * d + 1.0, d * (1.0 - 1e-6), f64::INFINITY] {
                 assert_eq!(s.distance_below(q, bound.max(0.0)).to_bits(), d.to_bits(), "q {q}, bound {bound}");
+                assert!(same(&s.closest_below(q, bound.max(0.0)), &h), "q {q}, bound {bound}");
             }
+            // A lifted point, bounded by its offset from its foot; a point on F, by nothing.
+            let (p, off) = s.smooth_point(q);
+            assert_eq!(p, s.closest_smooth(q).point);
+            assert!(same(&s.closest_below(p, off), &s.closest(p)), "lifted {p}, offset {off}");
+            assert!(same(&s.closest_below(h.point, 0.0), &s.closest(h.point)), "foot {}", h.point);
         }
     }
 

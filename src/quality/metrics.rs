@@ -5,7 +5,7 @@
 use glam::DVec3;
 use crate::math as m;
 
-use crate::geom::sampling::normal_on_side;
+use crate::geom::sampling::normal_on_side_within;
 use crate::geom::SharpSource;
 use crate::molds::MoldType;
 use crate::problem::Problem;
@@ -97,7 +97,7 @@ pub fn custom_seam_point(problem: &Problem, f: usize, e: usize, c: DVec3) -> (DV
         }
         p = surface.closest(p - m * past).point;
     }
-    (p, normal_on_side(surface, p, centre))
+    (p, normal_on_side_within(surface, p, centre, 0.0))
 }
 
 /// Rounding allowance of every threshold comparison (mm or degrees).
