@@ -2,7 +2,7 @@
 // canvas, for the facade example, over N fresh page loads (a new browser context each: no
 // autosaved session, no HTTP cache) per backend; prints every time and the median as `# ` lines.
 //
-//   node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit] [--json out.json]
+//   node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit | --against DIR] [--json out.json]
 //
 // After `bash scripts/build.sh` (serves dist/, or $PANELING_DIST). tests/browser/first-paneling.test.mjs
 // calls `measureFirstPaneling` below. What a load measures: the page's own `metrics().firstPaneling`,
@@ -11,6 +11,10 @@
 // then checks the canvas is not blank. Also reported: the solve in the worker (`metrics().solves[0]`)
 // and the rest (first paneling − solve, per load: what the page itself adds) and the page's
 // own boot marks (`metrics().boot`, ms since navigation start).
+//
+// `--against DIR` compares two builds side by side: the loads alternate between dist/ (or
+// $PANELING_DIST) and the built site in DIR, each from its own server, so that both see the
+// same machine load; it prints each build's times and medians.
 //
 // `--revisit` measures a returning visitor instead: per run a new browser profile (its own
 // user-data directory) and a server that lets it cache for ten minutes (`Cache-Control:
@@ -21,7 +25,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { serve, launch, launchProfile, openPage, waitState, canvasStats } from '../tests/browser/helpers.mjs';
+import { serve, launch, launchProfile, openPage, waitState, canvasStats, DIST } from '../tests/browser/helpers.mjs';
 
 export const median = (v) => {
   const s = [...v].sort((a, b) => a - b);
@@ -55,6 +59,29 @@ export async function measureFirstPaneling({ browser, srv, backend, runs = 5, ex
   }
   const overheads = times.map((t, i) => t - solves[i]);
   return { backend, example, times, solves, overheads, boots, frames, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
+}
+
+/// `runs` loads of each of `dists` per backend, alternating (dist 1, dist 2, dist 1, …), each
+/// dist from its own server. Returns one measureFirstPaneling-like result per backend and dist.
+export async function measureAgainst({ dists, backend, runs = 5, example = 'facade' }) {
+  const servers = await Promise.all(dists.map((root) => serve('/app/', { root })));
+  const browser = await launch(backend);
+  const per = dists.map(() => ({ times: [], solves: [], frames: [] }));
+  try {
+    for (let i = 0; i < runs; i++) {
+      for (const [k, srv] of servers.entries()) {
+        const r = await measureFirstPaneling({ browser, srv, backend, runs: 1, example });
+        per[k].times.push(...r.times);
+        per[k].solves.push(...r.solves);
+        per[k].frames.push(...r.frames);
+      }
+    }
+  } finally {
+    await browser.close();
+    await Promise.all(servers.map((s) => s.close()));
+  }
+  return per.map((p, k) => ({ backend, example, dist: dists[k], ...p, overheads: p.times.map((t, i) => t - p.solves[i]),
+    median: median(p.times), medianSolve: median(p.solves), medianOverhead: median(p.times.map((t, i) => t - p.solves[i])) }));
 }
 
 /// The first paneling of one visit in `context` (errors as measureFirstPaneling's).
@@ -120,7 +147,7 @@ export function describeResult(r) {
 
 async function main() {
   const args = process.argv.slice(2);
-  const opt = { runs: 5, backends: ['webgpu', 'webgl2'], example: 'facade', json: null, revisit: false };
+  const opt = { runs: 5, backends: ['webgpu', 'webgl2'], example: 'facade', json: null, revisit: false, against: null };
   for (let i = 0; i < args.length; i++) {
     const v = () => { if (i + 1 >= args.length) throw new Error(`${args[i]} needs a value`); return args[++i]; };
     switch (args[i]) {
@@ -129,10 +156,23 @@ async function main() {
       case '--example': opt.example = v(); break;
       case '--json': opt.json = v(); break;
       case '--revisit': opt.revisit = true; break;
-      default: console.error(`unknown argument ${args[i]}\nusage: node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit] [--json out.json]`); process.exit(2);
+      case '--against': opt.against = path.resolve(v()); break;
+      default: console.error(`unknown argument ${args[i]}\nusage: node scripts/first-paneling.mjs [--runs 5] [--backends webgpu,webgl2] [--example facade] [--revisit | --against DIR] [--json out.json]`); process.exit(2);
     }
   }
   if (!(Number.isInteger(opt.runs) && opt.runs >= 1)) throw new Error('--runs must be a whole number ≥ 1');
+  if (opt.against) {
+    if (!fs.existsSync(path.join(opt.against, 'index.html'))) throw new Error(`--against ${opt.against}: no built site there (index.html is missing)`);
+    const results = [];
+    for (const backend of opt.backends) {
+      for (const r of await measureAgainst({ dists: [DIST, opt.against], backend, runs: opt.runs, example: opt.example })) {
+        console.log(describeResult(r).replace('# ', `# ${r.dist}: `));
+        results.push(r);
+      }
+    }
+    if (opt.json) fs.writeFileSync(opt.json, JSON.stringify(results, null, 1));
+    return;
+  }
   if (opt.revisit) {
     const results = [];
     for (const backend of opt.backends) {
