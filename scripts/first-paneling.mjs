@@ -34,31 +34,44 @@ export const median = (v) => {
 
 const sec = (ms) => (ms / 1000).toFixed(2);
 
+/// The first paneling of `page`, navigated already: waits for it, checks the canvas is not
+/// blank and that the page threw nothing (`errors`, its page errors so far; `what` names the
+/// load in an error), and returns the page's metrics.
+async function firstPanelingOf(page, errors, what) {
+  await waitState(page, 'done,error');
+  await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
+  const m = await page.evaluate(() => window.paneling.metrics());
+  const px = await canvasStats(page);
+  if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${what}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
+  if (errors.length) throw new Error(`${what}: page errors: ${errors.join('; ')}`);
+  return m;
+}
+
+/// The result of one backend's loads: their times, solves and frames, and the medians.
+function summary(backend, example, { times, solves, boots, frames }) {
+  const overheads = times.map((t, i) => t - solves[i]);
+  return { backend, example, times, solves, overheads, boots, frames, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
+}
+
 /// One backend: `runs` fresh loads of `?example=…` in `browser` (launched for `backend`).
 /// Returns {backend, times, solves, boots, median, medianSolve}.
 export async function measureFirstPaneling({ browser, srv, backend, runs = 5, example = 'facade' }) {
-  const times = [], solves = [], boots = [], frames = [];
+  const loads = { times: [], solves: [], boots: [], frames: [] };
   for (let i = 0; i < runs; i++) {
     const { page, context, log } = await openPage(browser, srv, backend, example === 'facade' ? '' : `example=${example}`);
     try {
-      await waitState(page, 'done,error');
-      await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
-      const m = await page.evaluate(() => window.paneling.metrics());
-      const px = await canvasStats(page);
-      if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${backend} load ${i + 1}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
-      if (log.errors.length) throw new Error(`${backend} load ${i + 1}: page errors: ${log.errors.join('; ')}`);
-      times.push(m.firstPaneling);
-      solves.push(m.solves[0]);
-      boots.push(m.boot ?? null);
+      const m = await firstPanelingOf(page, log.errors, `${backend} load ${i + 1}`);
+      loads.times.push(m.firstPaneling);
+      loads.solves.push(m.solves[0]);
+      loads.boots.push(m.boot ?? null);
       // Counted as the first paneling is drawn: a frame after it (a resize, say) is not the
       // opening's.
-      frames.push(m.firstPanelingFrames);
+      loads.frames.push(m.firstPanelingFrames);
     } finally {
       await context.close();
     }
   }
-  const overheads = times.map((t, i) => t - solves[i]);
-  return { backend, example, times, solves, overheads, boots, frames, median: median(times), medianSolve: median(solves), medianOverhead: median(overheads) };
+  return summary(backend, example, loads);
 }
 
 /// `runs` loads of each of `dists` per backend, alternating (dist 1, dist 2, dist 1, …), each
@@ -66,25 +79,22 @@ export async function measureFirstPaneling({ browser, srv, backend, runs = 5, ex
 export async function measureAgainst({ dists, backend, runs = 5, example = 'facade' }) {
   const servers = await Promise.all(dists.map((root) => serve('/app/', { root })));
   const browser = await launch(backend);
-  const per = dists.map(() => ({ times: [], solves: [], frames: [] }));
+  const per = dists.map(() => ({ times: [], solves: [], boots: [], frames: [] }));
   try {
     for (let i = 0; i < runs; i++) {
       for (const [k, srv] of servers.entries()) {
         const r = await measureFirstPaneling({ browser, srv, backend, runs: 1, example });
-        per[k].times.push(...r.times);
-        per[k].solves.push(...r.solves);
-        per[k].frames.push(...r.frames);
+        for (const key of Object.keys(per[k])) per[k][key].push(...r[key]);
       }
     }
   } finally {
     await browser.close();
     await Promise.all(servers.map((s) => s.close()));
   }
-  return per.map((p, k) => ({ backend, example, dist: dists[k], ...p, overheads: p.times.map((t, i) => t - p.solves[i]),
-    median: median(p.times), medianSolve: median(p.solves), medianOverhead: median(p.times.map((t, i) => t - p.solves[i])) }));
+  return per.map((loads, k) => ({ dist: dists[k], ...summary(backend, example, loads) }));
 }
 
-/// The first paneling of one visit in `context` (errors as measureFirstPaneling's).
+/// The first paneling of one visit in `context` (checked as measureFirstPaneling's loads).
 async function visit(context, srv, backend, example, what) {
   const page = await context.newPage();
   const errors = [];
@@ -93,12 +103,7 @@ async function visit(context, srv, backend, example, what) {
     const q = new URLSearchParams({ example, fresh: '' });
     if (backend === 'webgl2') q.set('backend', 'webgl2');
     await page.goto(`${srv.url}?${q}`);
-    await waitState(page, 'done,error');
-    await page.waitForFunction(() => window.paneling.metrics().firstPaneling != null, null, { timeout: 60000 });
-    const m = await page.evaluate(() => window.paneling.metrics());
-    const px = await canvasStats(page);
-    if (!(px.colours > 20 && px.variance > 20)) throw new Error(`${backend} ${what}: the canvas is blank after the first paneling: ${JSON.stringify(px)}`);
-    if (errors.length) throw new Error(`${backend} ${what}: page errors: ${errors.join('; ')}`);
+    const m = await firstPanelingOf(page, errors, `${backend} ${what}`);
     return { time: m.firstPaneling, solve: m.solves[0] };
   } finally {
     await page.close();

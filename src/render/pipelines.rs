@@ -117,6 +117,11 @@ fn pipeline(
     })
 }
 
+/// One vertex buffer of `stride` bytes per vertex.
+fn vb(stride: u64, attributes: &'static [VertexAttribute]) -> Option<VertexBufferLayout<'static>> {
+    Some(VertexBufferLayout { array_stride: stride, step_mode: VertexStepMode::Vertex, attributes })
+}
+
 fn shader(device: &Device, label: &str, source: &'static str) -> ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) })
 }
@@ -141,9 +146,6 @@ impl Pipelines {
         let panels_src = shader(device, "panels.wgsl", concat!(include_str!("../../shaders/common.wgsl"), include_str!("../../shaders/panels.wgsl")));
         let lines_src = shader(device, "lines.wgsl", concat!(include_str!("../../shaders/common.wgsl"), include_str!("../../shaders/lines.wgsl")));
         let scene_src = shader(device, "scene.wgsl", concat!(include_str!("../../shaders/common.wgsl"), include_str!("../../shaders/scene.wgsl")));
-        let vb = |stride: u64, attributes: &'static [VertexAttribute]| {
-            Some(VertexBufferLayout { array_stride: stride, step_mode: VertexStepMode::Vertex, attributes })
-        };
         let (a0, a1, a2, a3, a4) = (&A_POS[..], &A_NRM[..], &A_COL[..], &A_SCALAR[..], &A_PANEL[..]);
         let panel_buffers = [vb(12, a0), vb(12, a1), vb(16, a2), vb(4, a3), vb(4, a4)];
         let ghost_buffers = [vb(12, a0), vb(12, a1)];
@@ -170,7 +172,7 @@ impl Pipelines {
     pub fn ground(&self, device: &Device) -> &(RenderPipeline, RenderPipeline) {
         self.ground.get_or_init(|| {
             let (pl, scene, t) = (&self.pipeline_layout, &self.scene, &self.target);
-            let pos_only = [Some(VertexBufferLayout { array_stride: 12, step_mode: VertexStepMode::Vertex, attributes: &A_POS[..] })];
+            let pos_only = [vb(12, &A_POS[..])];
             let (tri, alpha) = (PrimitiveTopology::TriangleList, Some(BlendState::ALPHA_BLENDING));
             (
                 pipeline(device, pl, scene, "vs_ground", "fs_ground", &[], tri, t, alpha, Depth::Ignore),

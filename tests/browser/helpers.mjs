@@ -44,6 +44,7 @@ const WEBGPU_ARGS = ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--us
 
 // More flags for experiments, e.g. PANELING_CHROMIUM_ARGS='--js-flags=--no-liftoff'.
 const EXTRA_ARGS = (process.env.PANELING_CHROMIUM_ARGS ?? '').split(' ').filter(Boolean);
+const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
 /// Chromium with the SwiftShader WebGPU flags, for both backends: 'webgl2' pages are opened with
 /// ?backend=webgl2. (The flags also give the compositor a GPU; without them every WebGL frame is
@@ -51,7 +52,7 @@ const EXTRA_ARGS = (process.env.PANELING_CHROMIUM_ARGS ?? '').split(' ').filter(
 /// launches without them: no WebGPU adapter, so the page must fall back to WebGL2 by itself.
 export function launch(backend, { plain = false } = {}) {
   return chromium.launch({
-    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    executablePath: CHROMIUM,
     args: [...(plain ? BASE_ARGS : [...BASE_ARGS, ...WEBGPU_ARGS]), ...EXTRA_ARGS],
   });
 }
@@ -60,7 +61,7 @@ export function launch(backend, { plain = false } = {}) {
 /// V8's cache of compiled wasm outlive a page), with `launch`'s flags; returns its context.
 export function launchProfile(backend, dir) {
   return chromium.launchPersistentContext(dir, {
-    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    executablePath: CHROMIUM,
     viewport: { width: 1280, height: 800 },
     args: [...BASE_ARGS, ...WEBGPU_ARGS, ...EXTRA_ARGS],
   });
