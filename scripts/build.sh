@@ -31,8 +31,14 @@ OPT=node_modules/.bin/wasm-opt
 if [ -x "$OPT" ] && [ "${PANELING_NO_WASM_OPT:-0}" != 1 ]; then
   for f in "$OUT"/pkg/*_bg.wasm; do
     t0=$SECONDS
-    # The page's renderer is optimised for size, the worker's solver for speed.
-    level=-Oz; case "$f" in *worker*) level=-O3 ;; esac
+    # The page's renderer is optimised for size, the worker's solver for speed. In the solver,
+    # binaryen inlines no function of over 200 nodes into its only caller (by default it inlines
+    # every such function, whatever its size): V8 compiles a hot wasm function with its
+    # optimising compiler as a whole, on the cores the opening solve runs on, and the default
+    # makes a few very large ones (a map stage's item runner holding every stage's item, the
+    # solve's schedule holding the depot search), long compiles at the opening
+    # (docs/performance.md, "First paneling on screen").
+    level=-Oz; case "$f" in *worker*) level="-O3 --one-caller-inline-max-function-size 200" ;; esac
     # The features rustc enables by default for wasm32 (wasm-bindgen strips the features section).
     "$OPT" $level --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
       --enable-mutable-globals --enable-reference-types --enable-multivalue -o "$f.opt" "$f"
