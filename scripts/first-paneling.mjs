@@ -54,7 +54,8 @@ function summary(backend, example, { times, solves, boots, frames }) {
 }
 
 /// One backend: `runs` fresh loads of `?example=…` in `browser` (launched for `backend`).
-/// Returns {backend, times, solves, boots, median, medianSolve}.
+/// Returns its `summary`: the loads' times, solves, overheads, boot marks and frames, and the
+/// medians.
 export async function measureFirstPaneling({ browser, srv, backend, runs = 5, example = 'facade' }) {
   const loads = { times: [], solves: [], boots: [], frames: [] };
   for (let i = 0; i < runs; i++) {
