@@ -88,6 +88,11 @@ function dispatcher(helpers, post) {
     },
     take: () => { const a = arrivals; arrivals = []; return a; },
     next: () => (arrivals.length ? Promise.resolve() : new Promise((resolve) => { wake = () => { wake = null; resolve(); }; })),
+    // The same, or after `ms` at most (a helper's chunk that may be starting, left to it a while).
+    nextWithin: (ms) => (arrivals.length ? Promise.resolve() : new Promise((resolve) => {
+      const t = setTimeout(() => { wake = null; resolve(); }, ms);
+      wake = () => { clearTimeout(t); wake = null; resolve(); };
+    })),
     pause: turn,
     stats: (sent, reclaimed, here) => post({ type: 'shard-stats', sent, reclaimed, here }),
   };

@@ -12,6 +12,7 @@ pub mod frontier;
 pub mod prepared;
 pub mod rejudge;
 pub mod stages;
+pub mod takeback;
 pub mod upgrade;
 pub mod warm;
 

@@ -3,7 +3,8 @@
 //! helper is reached through its own `MessagePort` (the page is not on the way, so a busy page
 //! delays nothing). The helpers get their share of the chunks at once, dealt from the back, and
 //! run them from the back; this worker runs chunks from the front, and when none is left it
-//! takes back the first chunk a helper holds and has not started (the helper skips it), so a
+//! takes back a chunk a helper holds and has not started (the helper skips it;
+//! [`takeback::choose`] says which, and leaves a helper the chunk it is likely starting), so a
 //! slow or late helper delays the job by one chunk at most. A chunk a helper declines (it does
 //! not hold the problem or the fits yet) goes back to the pool, and so does every chunk it held
 //! when it is lost (a crash: the page hands over a port to its respawn). The merged results are
@@ -14,8 +15,9 @@
 //! job's number, unique in the worker), `send(i, msg)` (the number of the port it went on, -1
 //! without one), `take()` (what arrived: `{helper, type, token, chunk, bytes, why}` of type
 //! `started`, `done` or `declined`, and `{helper, type: 'port', gen}` for a new port), `next()`
-//! (a promise of the next arrival), `pause()` (a promise after one turn of the event loop, for
-//! arrivals to come in) and `stats(sent, reclaimed, here)`.
+//! (a promise of the next arrival), `nextWithin(ms)` (the same, or after `ms` at most),
+//! `pause()` (a promise after one turn of the event loop, for arrivals to come in) and
+//! `stats(sent, reclaimed, here)`.
 
 use std::cell::{Cell, RefCell};
 use std::collections::{BTreeMap, VecDeque};
@@ -30,6 +32,7 @@ use crate::problem::Problem;
 use crate::solve::candidates::SegmentFits;
 use crate::solve::prepared::Prepared;
 use crate::solve::stages::{Context, Done, Job, MapFuture, Mapper, Shard};
+use crate::solve::takeback::{self, Held, State, TakeBack};
 use crate::solve::Progress;
 
 /// Chunks per worker of a job: the last chunk of a slow worker bounds the job's tail.
@@ -53,13 +56,6 @@ pub(super) struct WebMapper {
     /// Seconds spent in map stages over the solve (with or without helpers), per stage: the
     /// rest of a solve, and of each of its stages, is what stays in this worker.
     mapped: RefCell<BTreeMap<&'static str, f64>>,
-}
-
-/// A chunk as a helper holds it.
-#[derive(Clone, Copy, PartialEq)]
-enum Held {
-    Sent,
-    Started,
 }
 
 /// The fits of a solve as sent to the helpers: (id, postcard bytes, shares).
@@ -110,8 +106,8 @@ impl WebMapper {
         f.apply(&self.dispatch, &args).map_err(reach)
     }
 
-    async fn wait(&self, method: &str) -> Result<(), Error> {
-        let p: Promise = self.call(method, &[])?.dyn_into().map_err(|_| Error::Usage(format!("the dispatch's {method} gave no promise")))?;
+    async fn wait(&self, method: &str, args: &[JsValue]) -> Result<(), Error> {
+        let p: Promise = self.call(method, args)?.dyn_into().map_err(|_| Error::Usage(format!("the dispatch's {method} gave no promise")))?;
         JsFuture::from(p).await.map_err(|e| Error::Usage(format!("the solver workers failed: {}", js_message(&e))))?;
         Ok(())
     }
@@ -163,7 +159,8 @@ impl WebMapper {
         let mut results: Vec<Option<Done>> = (0..c).map(|_| None).collect();
         let mut free: VecDeque<usize> = (0..c).collect();
         // Per helper: the chunks it holds, and whether it takes more in this job.
-        let mut held: Vec<Vec<(usize, Held, u32)>> = vec![Vec::new(); self.helpers];
+        let mut held: Vec<Vec<Held>> = vec![Vec::new(); self.helpers];
+        let clock = Stopwatch::start();
         let mut open = vec![true; self.helpers];
         let token = self.call("token", &[])?.as_f64().unwrap_or(0.0) as u32;
         let needs_fits = job.share().is_some();
@@ -187,9 +184,9 @@ impl WebMapper {
                     if sc[h].1 < gen {
                         sc[h] = (0, 0);
                     }
-                    let (lost, kept): (Vec<_>, Vec<_>) = held[h].drain(..).partition(|x| x.2 < gen);
+                    let (lost, kept): (Vec<_>, Vec<_>) = held[h].drain(..).partition(|x| x.port < gen);
                     held[h] = kept;
-                    for (k, _, _) in lost {
+                    for Held { chunk: k, .. } in lost {
                         if results[k].is_none() {
                             free.push_front(k);
                             self.reclaimed.set(self.reclaimed.get() + 1);
@@ -202,9 +199,9 @@ impl WebMapper {
                     continue;
                 }
                 let Some(k) = get(&a, "chunk").as_f64().map(|k| k as usize).filter(|&k| k < c) else { continue };
-                let Some(at) = held[h].iter().position(|x| x.0 == k) else { continue };
+                let Some(at) = held[h].iter().position(|x| x.chunk == k) else { continue };
                 match kind.as_str() {
-                    "started" => held[h][at].1 = Held::Started,
+                    "started" => held[h][at].state = State::Started,
                     "done" => {
                         held[h].remove(at);
                         if results[k].is_none() {
@@ -240,7 +237,7 @@ impl WebMapper {
                     let h = j % self.helpers;
                     let k = free.pop_back().expect("fewer than c handed out");
                     match open[h].then(|| self.hand(h, k, token, context, needs_fits, &chunks[k])).transpose()?.flatten() {
-                        Some(gen) => held[h].push((k, Held::Sent, gen)),
+                        Some(port) => held[h].push(Held { chunk: k, state: State::Sent, port, sent_at: clock.seconds() }),
                         None => {
                             open[h] = false;
                             free.push_back(k);
@@ -248,16 +245,26 @@ impl WebMapper {
                     }
                 }
             }
-            // Run the next chunk here: from the front, else the first one a helper holds and
-            // has not started.
-            let mine = free.pop_front().or_else(|| {
-                let (_, h, at) = (0..self.helpers).flat_map(|h| held[h].iter().enumerate().filter(|(_, x)| x.1 == Held::Sent).map(move |(at, x)| (x.0, h, at))).min()?;
-                let (k, _, _) = held[h].remove(at);
-                self.reclaimed.set(self.reclaimed.get() + 1);
-                // The helper skips it (when it has not begun it by then).
-                let _ = self.send(h, &message("revoke", &[("token", token.into()), ("chunk", (k as u32).into())]));
-                Some(k)
-            });
+            // Run the next chunk here: from the front, else one a helper holds and has not
+            // started, unless it is likely starting it now (then wait for a while).
+            let mut until = None;
+            let mine = match free.pop_front() {
+                Some(k) => Some(k),
+                None => match takeback::choose(&held, clock.seconds()) {
+                    TakeBack::Chunk { helper: h, at } => {
+                        let k = held[h].remove(at).chunk;
+                        self.reclaimed.set(self.reclaimed.get() + 1);
+                        // The helper skips it (when it has not begun it by then).
+                        let _ = self.send(h, &message("revoke", &[("token", token.into()), ("chunk", (k as u32).into())]));
+                        Some(k)
+                    }
+                    TakeBack::WaitUntil(t) => {
+                        until = Some(t);
+                        None
+                    }
+                    TakeBack::Wait => None,
+                },
+            };
             match mine {
                 Some(k) if results[k].is_none() => {
                     if progress.cancelled() {
@@ -268,11 +275,14 @@ impl WebMapper {
                     self.here.set(self.here.get() + 1);
                     done += 1;
                     if done < c {
-                        self.wait("pause").await?;
+                        self.wait("pause", &[]).await?;
                     }
                 }
                 Some(_) => {}
-                None => self.wait("next").await?,
+                None => match until {
+                    Some(t) => self.wait("nextWithin", &[JsValue::from_f64(((t - clock.seconds()) * 1e3).max(0.0).ceil())]).await?,
+                    None => self.wait("next", &[]).await?,
+                },
             }
         }
         let _ = self.call("stats", &[JsValue::from(self.sent.get()), JsValue::from(self.reclaimed.get()), JsValue::from(self.here.get())]);

@@ -47,6 +47,10 @@ function pool(workers, load) {
     },
     take: () => { const a = arrivals; arrivals = []; return a; },
     next: () => (arrivals.length ? Promise.resolve() : new Promise((r) => { wake = () => { wake = null; r(); }; })),
+    nextWithin: (ms) => (arrivals.length ? Promise.resolve() : new Promise((r) => {
+      const t = setTimeout(() => { wake = null; r(); }, ms);
+      wake = () => { clearTimeout(t); wake = null; r(); };
+    })),
     pause: tick,
     stats: () => {},
   };
