@@ -8,9 +8,12 @@
 // after a kink change (kink × 1.5), from `solve()` to its result on screen (the page's
 // `paneling:shown`, sent once the frame is drawn: handed to the GPU process), and how long after
 // that the GPU process went on using the CPU (its last tick, read every 10 ms: the rasterising
-// of that frame, in software here). Prints `# ` lines; medians over --runs loads.
+// of that frame, in software here). With `--up`, per fresh page opened with no model instead:
+// the example loaded, the page settled, then the CPU seconds per group of one solve of it, from
+// `solve()` to its result on screen (as bench-split.mjs's "once the page is up"). Prints `# `
+// lines; medians over --runs loads.
 //
-//   node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]
+//   node scripts/page-cpu.mjs [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3] [--up]
 //
 // After `bash scripts/build.sh` (serves dist/, or $PANELING_DIST).
 import fs from 'node:fs';
@@ -22,7 +25,7 @@ const HZ = 100; // USER_HZ: /proc's clock ticks per second on Linux
 
 /// The options of this script and of `page-trace.mjs` (`script`: the name in the usage line).
 export function parse(argv, script = 'page-cpu.mjs') {
-  const o = { example: 'facade', workers: 2, backend: 'webgl2', runs: 3 };
+  const o = { example: 'facade', workers: 2, backend: 'webgl2', runs: 3, up: false };
   for (let i = 0; i < argv.length; i++) {
     const v = () => { if (i + 1 >= argv.length) throw new Error(`${argv[i]} needs a value`); return argv[++i]; };
     switch (argv[i]) {
@@ -30,7 +33,8 @@ export function parse(argv, script = 'page-cpu.mjs') {
       case '--workers': o.workers = Number(v()); break;
       case '--backend': o.backend = v(); break;
       case '--runs': o.runs = Number(v()); break;
-      default: throw new Error(`unknown argument ${argv[i]}\nusage: node scripts/${script} [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]`);
+      case '--up': if (script !== 'page-cpu.mjs') throw new Error('--up is page-cpu.mjs\'s'); o.up = true; break;
+      default: throw new Error(`unknown argument ${argv[i]}\nusage: node scripts/${script} [--example facade] [--workers 2] [--backend webgl2|webgpu] [--runs 3]${script === 'page-cpu.mjs' ? ' [--up]' : ''}`);
     }
   }
   if (!['webgl2', 'webgpu'].includes(o.backend)) throw new Error('--backend must be webgl2 or webgpu');
@@ -86,7 +90,7 @@ const gpuSeconds = () => spent(new Map(), threads())['GPU process'] ?? 0;
 /// fresh opening of `o.example` with `o.workers` workers on `o.backend`; prints `line(x, r)` for
 /// each load's result `x`. Returns the results.
 export async function eachLoad(o, measure, line) {
-  const q = new URLSearchParams({ example: o.example, fresh: '', workers: String(o.workers) });
+  const q = new URLSearchParams({ example: o.up ? 'none' : o.example, fresh: '', workers: String(o.workers) });
   if (o.backend === 'webgl2') q.set('backend', 'webgl2');
   const srv = await serve('/app/');
   const browser = await launch(o.backend);
@@ -169,10 +173,41 @@ async function once({ page, url }) {
   return { wall, cpu: spent(a, b), frame: (last - g0) / 5, canvas, warmWall: warmRun.wall, rasterAfter, warm: spent(w0, w1) };
 }
 
+/// `--up`: the example loaded into the page opened with no model, the page settled, then the CPU
+/// seconds per group of one solve, from `solve()` to its result on screen.
+async function onceUp({ page, url }, example) {
+  await page.goto(url);
+  await waitState(page, 'idle');
+  await page.evaluate((n) => window.paneling.loadExample(n), example);
+  // The load's frame (the surface alone) drawn and rasterised first: it is not the solve.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 1500))));
+  const a = threads();
+  const run = await page.evaluate(async () => {
+    const t0 = performance.now();
+    let shown = null;
+    document.addEventListener('paneling:shown', () => { shown ??= performance.now(); }, { once: true });
+    await window.paneling.solve({});
+    return { wall: ((shown ?? performance.now()) - t0) / 1000, worker: window.paneling.metrics().solves.at(-1) / 1000 };
+  });
+  return { ...run, cpu: spent(a, threads()) };
+}
+
+async function mainUp(o, cores) {
+  const runs = await eachLoad(o, (x) => onceUp(x, o.example), (x, r) => {
+    const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
+    return `# ${o.example} once the page is up, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: solve ${x.worker.toFixed(2)} s in the worker, ${x.wall.toFixed(2)} s on screen (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +
+      Object.entries(x.cpu).filter(([, v]) => v > 0).sort((p, q) => q[1] - p[1]).map(([k, v]) => `${k} ${v.toFixed(2)}`).join(', ');
+  });
+  const groups = [...new Set(runs.flatMap((x) => Object.keys(x.cpu)))];
+  console.log(`# ${o.example} once the page is up, medians of ${runs.length}: solve ${median(runs.map((x) => x.worker)).toFixed(2)} s in the worker, ${median(runs.map((x) => x.wall)).toFixed(2)} s on screen; CPU s ` +
+    groups.map((g) => `${g} ${median(runs.map((x) => x.cpu[g] ?? 0)).toFixed(2)}`).join(', '));
+}
+
 async function main() {
   const o = parse(process.argv.slice(2));
   if (!fs.existsSync('/proc/self/task')) throw new Error('page-cpu reads /proc: Linux only');
   const cores = os.availableParallelism?.() ?? os.cpus().length;
+  if (o.up) return mainUp(o, cores);
   const runs = await eachLoad(o, once, (x, r) => {
     const total = Object.values(x.cpu).reduce((s, v) => s + v, 0);
     return `# ${o.example}, ${o.workers} worker(s), ${o.backend}, load ${r + 1}: first paneling ${x.wall.toFixed(2)} s (${(x.wall * cores).toFixed(2)} CPU s on ${cores} cores), CPU used ${total.toFixed(2)} s: ` +

@@ -37,8 +37,10 @@ function startWorker() {
 /// Progress reaches the page at most every PROGRESS_MS (the latest of each interval, the first
 /// at once): the worker reports every 1% of a stage, and each status change costs the page a
 /// repaint and a composite of the whole window, in software on a machine without a GPU, taken
-/// from the cores the solve runs on. `cancel()` drops a pending one (the request has ended).
-export const PROGRESS_MS = 100;
+/// from the cores the solve runs on (docs/performance.md, "One solve over every core"): four a
+/// second keep the bar moving for a fraction of that. `cancel()` drops a pending one (the
+/// request has ended).
+export const PROGRESS_MS = 250;
 export function throttled(f) {
   let last = -Infinity, timer = null, args = null;
   const fire = () => { timer = null; last = performance.now(); f(...args); };
