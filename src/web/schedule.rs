@@ -48,6 +48,9 @@ pub(super) struct WebMapper {
     context: RefCell<Option<Fits>>,
     /// Per helper, the id of the fits sent and the port they went on (0: none).
     sent_context: RefCell<Vec<(u64, u32)>>,
+    /// Per helper, whether it was sent fits and has started nothing since (it is assembling
+    /// them: [`takeback::choose`] need not leave it its next chunk).
+    assembling: RefCell<Vec<bool>>,
     /// Chunks sent to helpers and chunks taken back from them, over the solve.
     sent: Cell<u32>,
     reclaimed: Cell<u32>,
@@ -85,12 +88,13 @@ fn message(kind: &str, fields: &[(&str, JsValue)]) -> Object {
 impl WebMapper {
     pub(super) fn new(dispatch: Object, key: String) -> Result<WebMapper, Error> {
         let mut m = WebMapper {
-            dispatch, helpers: 0, key, context: RefCell::new(None), sent_context: RefCell::new(Vec::new()),
+            dispatch, helpers: 0, key, context: RefCell::new(None), sent_context: RefCell::new(Vec::new()), assembling: RefCell::new(Vec::new()),
             sent: Cell::new(0), reclaimed: Cell::new(0), here: Cell::new(0), mapped: RefCell::new(BTreeMap::new()),
         };
         let n = m.call("helpers", &[])?.as_f64().unwrap_or(0.0);
         m.helpers = if n.is_finite() && n > 0.0 { n as usize } else { 0 };
         m.sent_context = RefCell::new(vec![(0, 0); m.helpers]);
+        m.assembling = RefCell::new(vec![false; m.helpers]);
         Ok(m)
     }
 
@@ -130,6 +134,7 @@ impl WebMapper {
         ]);
         let Some(gen) = self.send(h, &o)? else { return Ok(false) };
         self.sent_context.borrow_mut()[h] = (*id, gen);
+        self.assembling.borrow_mut()[h] = true;
         Ok(true)
     }
 
@@ -183,6 +188,7 @@ impl WebMapper {
                     let mut sc = self.sent_context.borrow_mut();
                     if sc[h].1 < gen {
                         sc[h] = (0, 0);
+                        self.assembling.borrow_mut()[h] = false;
                     }
                     let (lost, kept): (Vec<_>, Vec<_>) = held[h].drain(..).partition(|x| x.port < gen);
                     held[h] = kept;
@@ -197,6 +203,10 @@ impl WebMapper {
                 }
                 if get(&a, "token").as_f64() != Some(token as f64) {
                     continue;
+                }
+                if kind == "started" || kind == "done" {
+                    // It runs chunks: whatever fits it was sent are assembled.
+                    self.assembling.borrow_mut()[h] = false;
                 }
                 let Some(k) = get(&a, "chunk").as_f64().map(|k| k as usize).filter(|&k| k < c) else { continue };
                 let Some(at) = held[h].iter().position(|x| x.chunk == k) else { continue };
@@ -250,7 +260,7 @@ impl WebMapper {
             let mut until = None;
             let mine = match free.pop_front() {
                 Some(k) => Some(k),
-                None => match takeback::choose(&held, clock.seconds()) {
+                None => match takeback::choose(&held, &self.assembling.borrow(), clock.seconds()) {
                     TakeBack::Chunk { helper: h, at } => {
                         let k = held[h].remove(at).chunk;
                         self.reclaimed.set(self.reclaimed.get() + 1);
