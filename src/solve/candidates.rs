@@ -121,7 +121,8 @@ pub fn dedup_candidates(fits: &[SegmentFits], ti: usize, merge_radius: f64) -> V
 /// segment's own-fit motion, and the shape's panel frame (`anchor`, in mold coordinates; see
 /// [`aligned_start`]) laid onto the segment's own-fit panel frame. Returns every pair that passed the trial
 /// registration, with its motion and badness at `tol` (≤ 1: covered): a later solve with
-/// other kink limits re-judges the same motions ([`super::warm`]).
+/// other kink limits re-judges the same motions ([`super::warm`]). `pairs`: `Some((k, n))`
+/// registers only the pairs k, k + n, … of the neighbour list ([`super::pairs`]).
 #[allow(clippy::too_many_arguments)]
 pub fn coverage(
     problem: &Problem,
@@ -137,8 +138,12 @@ pub fn coverage(
     coarse: &[Coarse],
     index: &SigIndex,
     trial_ok: f64,
+    pairs: Option<(usize, usize)>,
 ) -> Vec<(usize, crate::molds::Motion, f64)> {
-    let near = index.near(ti, sig, radius, max_pairs);
+    let mut near = index.near(ti, sig, radius, max_pairs);
+    if let Some((k, n)) = pairs {
+        near = near.into_iter().skip(k).step_by(n.max(1)).collect();
+    }
     // The pairs are independent: mapped in parallel (`par`, in pair order), so that a stage of
     // a few candidates (an own-fit fallback round) still uses every thread.
     crate::par::map(&near, |&(_, f)| {

@@ -177,7 +177,7 @@ async fn candidates(problem: &Problem, prep: &Prepared, settings: &DepotSettings
     let job = |items: Vec<CoverItem>| Job::Coverage { share: prep.tol.share, radius: settings.pair_radius * delta, max_pairs: settings.max_pairs, trial_ok, items };
     // The kept candidates of every curved type, registered in one map stage.
     let kept: Vec<Vec<(usize, Shape, [f64; 6])>> = (0..nt).map(|ti| if curved(ti) { dedup_candidates(&prep.fits, ti, settings.merge_radius * delta) } else { Vec::new() }).collect();
-    let items = kept.iter().enumerate().flat_map(|(ti, k)| k.iter().map(move |(f, shape, sig)| CoverItem { type_index: ti, shape: shape.clone(), sig: *sig, anchor: prep.anchor(ti, *f) })).collect();
+    let items = kept.iter().enumerate().flat_map(|(ti, k)| k.iter().map(move |(f, shape, sig)| CoverItem { type_index: ti, shape: shape.clone(), sig: *sig, anchor: prep.anchor(ti, *f), pairs: None })).collect();
     let Done::Coverage(covers) = mapper.map(problem, Some(prep), job(items), progress, (0.4, 0.65)).await? else { unreachable!("a coverage job returns coverages") };
     let mut covers = covers.into_iter();
     let kept_covers: Vec<Vec<Vec<Cover>>> = kept.iter().map(|k| covers.by_ref().take(k.len()).collect()).collect();
@@ -281,7 +281,7 @@ pub(super) fn refit_trial(problem: &Problem, prep: &Prepared, radius: f64, max_p
     let (sig, frame) = signature_and_frame(&Fit { shape: shape.clone(), motion: m0, rms: 0.0, max: 0.0 }, &samples(problem, s0));
     let anchor = frame.map(|f| f.moved(&m0.inverse()));
     // A refit serves its group and its neighbourhood: a short registration list suffices.
-    let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, anchor.as_ref(), radius, max_pairs, &prep.coarse, &prep.index, 1.0);
+    let mut covers = coverage(problem, &prep.fits, &prep.sites, &prep.tol, ti, &shape, &sig, anchor.as_ref(), radius, max_pairs, &prep.coarse, &prep.index, 1.0, None);
     // The group itself, with the refit's motions, where the wider search missed a member
     // (or found a worse placement).
     for (k, (s, _)) in group.iter().enumerate() {

@@ -79,7 +79,7 @@ pub async fn register(
         if progress.cancelled() {
             return Err(Error::Cancelled);
         }
-        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: prep.anchor(ti, f) }).collect();
+        let items = round.iter().map(|&(ti, f)| CoverItem { type_index: ti, shape: own_fit(ti, f).shape.clone(), sig: prep.fits[f].sigs[ti], anchor: prep.anchor(ti, f), pairs: None }).collect();
         let job = Job::Coverage { share: prep.tol.share, radius, max_pairs: settings.max_pairs, trial_ok, items };
         let Done::Coverage(round_covers) = mapper.map(problem, Some(prep), job, progress, (0.65, 0.7)).await? else { unreachable!("a coverage job returns coverages") };
         for ((ti, f), covers) in round.into_iter().zip(round_covers) {

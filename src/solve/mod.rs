@@ -9,6 +9,7 @@ pub mod depot;
 pub mod discrete;
 pub mod fallbacks;
 pub mod frontier;
+pub mod pairs;
 pub mod prepared;
 pub mod rejudge;
 pub mod stages;

@@ -34,6 +34,9 @@ pub struct CoverItem {
     pub shape: Shape,
     pub sig: [f64; 6],
     pub anchor: Option<LocalFrame>,
+    /// `Some((k, n))`: only the pairs k, k + n, … of its neighbour list (a piece of an item
+    /// split by [`super::pairs::split`]); None: every pair.
+    pub pairs: Option<(u32, u32)>,
 }
 
 /// A shared-refit trial: a mold (its shape and type index) refitted over a group of segments
@@ -143,7 +146,7 @@ impl Job {
                 let prep = need()?;
                 Done::Coverage(crate::par::map_range(range, |i| {
                     let c = &items[i];
-                    coverage(problem, &prep.fits, &prep.sites, &prep.tol, c.type_index, &c.shape, &c.sig, c.anchor.as_ref(), *radius, *max_pairs, &prep.coarse, &prep.index, *trial_ok)
+                    coverage(problem, &prep.fits, &prep.sites, &prep.tol, c.type_index, &c.shape, &c.sig, c.anchor.as_ref(), *radius, *max_pairs, &prep.coarse, &prep.index, *trial_ok, c.pairs.map(|(k, n)| (k as usize, n as usize)))
                 }))
             }
             Job::Refit { radius, max_pairs, items, .. } => {

@@ -30,6 +30,7 @@ use crate::clock::Stopwatch;
 use crate::io::error::Error;
 use crate::problem::Problem;
 use crate::solve::candidates::SegmentFits;
+use crate::solve::pairs;
 use crate::solve::prepared::Prepared;
 use crate::solve::stages::{Context, Done, Job, MapFuture, Mapper, Shard};
 use crate::solve::takeback::{self, Held, State, TakeBack};
@@ -37,6 +38,11 @@ use crate::solve::Progress;
 
 /// Chunks per worker of a job: the last chunk of a slow worker bounds the job's tail.
 const CHUNKS_PER_WORKER: usize = 6;
+
+/// Pieces per worker of a coverage round of few candidates split by pairs ([`pairs::split`]):
+/// an own-fit fallback round's registration takes 5–20 ms, so more pieces would cost more in
+/// messages than they even out.
+const PAIR_PIECES_PER_WORKER: usize = 2;
 
 /// The map stages of a solve in the page, over the helpers reached through `dispatch`.
 pub(super) struct WebMapper {
@@ -309,7 +315,18 @@ impl Mapper for WebMapper {
         Box::pin(async move {
             let clock = Stopwatch::start();
             let stage = job.stage();
-            let done = if self.helpers == 0 || job.len() < 2 { job.run_chunked(problem, prep, progress, span) } else { self.run(problem, prep, job, progress, span).await };
+            let want = (self.helpers + 1) * PAIR_PIECES_PER_WORKER;
+            let split = if self.helpers == 0 { None } else { prep.and_then(|p| pairs::split(&job, p, want).map(|s| (p, s))) };
+            let done = match split {
+                // A coverage round of few candidates (an own-fit fallback round): shared by
+                // pairs, as rayon's threads share it natively.
+                Some((p, (pieces_job, pieces))) => match self.run(problem, prep, pieces_job, progress, span).await {
+                    Ok(d) => pairs::join(&job, p, &pieces, d),
+                    Err(e) => Err(e),
+                },
+                None if self.helpers == 0 || job.len() < 2 => job.run_chunked(problem, prep, progress, span),
+                None => self.run(problem, prep, job, progress, span).await,
+            };
             *self.mapped.borrow_mut().entry(stage).or_insert(0.0) += clock.seconds();
             done
         })
