@@ -75,6 +75,16 @@ function adoptPorts(list) {
   wake?.();
 }
 
+/// Resolves at the next arrival on the ports (at once if one is waiting), or after `ms` when
+/// that is not null.
+function arrival(ms) {
+  if (arrivals.length) return Promise.resolve();
+  return new Promise((resolve) => {
+    const t = ms == null ? null : setTimeout(() => { wake = null; resolve(); }, ms);
+    wake = () => { clearTimeout(t); wake = null; resolve(); };
+  });
+}
+
 /// The `dispatch` a split solve schedules its chunks with (src/web/schedule.rs).
 function dispatcher(helpers, post) {
   return {
@@ -87,12 +97,9 @@ function dispatcher(helpers, post) {
       return p.gen;
     },
     take: () => { const a = arrivals; arrivals = []; return a; },
-    next: () => (arrivals.length ? Promise.resolve() : new Promise((resolve) => { wake = () => { wake = null; resolve(); }; })),
+    next: () => arrival(null),
     // The same, or after `ms` at most (a helper's chunk that may be starting, left to it a while).
-    nextWithin: (ms) => (arrivals.length ? Promise.resolve() : new Promise((resolve) => {
-      const t = setTimeout(() => { wake = null; resolve(); }, ms);
-      wake = () => { clearTimeout(t); wake = null; resolve(); };
-    })),
+    nextWithin: (ms) => arrival(ms),
     pause: turn,
     stats: (sent, reclaimed, here) => post({ type: 'shard-stats', sent, reclaimed, here }),
   };

@@ -11,9 +11,17 @@ use crate::io::error::Error;
 use super::prepared::Prepared;
 use super::stages::{Cover, CoverItem, Done, Job};
 
-/// `job` as about `want` pieces, with the number of pieces of each of its items, when it is a
-/// coverage job of fewer than `want` items (of unsplit pairs); None otherwise.
-pub fn split(job: &Job, prep: &Prepared, want: usize) -> Option<(Job, Vec<usize>)> {
+/// How one item of a split job was cut: into `count` pieces and, when more than one, the
+/// segments of its neighbour list in the list's order, which [`join`] sorts its registrations
+/// back into.
+pub struct Pieces {
+    count: usize,
+    order: Vec<usize>,
+}
+
+/// `job` as about `want` pieces, with how each of its items was cut, when it is a coverage job
+/// of fewer than `want` items (of unsplit pairs); None otherwise.
+pub fn split(job: &Job, prep: &Prepared, want: usize) -> Option<(Job, Vec<Pieces>)> {
     let Job::Coverage { share, radius, max_pairs, trial_ok, items } = job else { return None };
     if items.is_empty() || items.len() >= want || items.iter().any(|c| c.pairs.is_some()) {
         return None;
@@ -22,31 +30,30 @@ pub fn split(job: &Job, prep: &Prepared, want: usize) -> Option<(Job, Vec<usize>
     let mut pieces = Vec::with_capacity(items.len());
     let mut split = Vec::new();
     for c in items {
-        let pairs = prep.index.near(c.type_index, &c.sig, *radius, *max_pairs).len();
-        let p = per.min(pairs).max(1);
+        let near = prep.index.near(c.type_index, &c.sig, *radius, *max_pairs);
+        let p = per.min(near.len()).max(1);
         split.extend((0..p).map(|k| CoverItem { pairs: (p > 1).then_some((k as u32, p as u32)), ..c.clone() }));
-        pieces.push(p);
+        pieces.push(Pieces { count: p, order: if p > 1 { near.iter().map(|x| x.1).collect() } else { Vec::new() } });
     }
     Some((Job::Coverage { share: *share, radius: *radius, max_pairs: *max_pairs, trial_ok: *trial_ok, items: split }, pieces))
 }
 
-/// The results of `job` from those of its [`split`] (`done`, `pieces` per item).
-pub fn join(job: &Job, prep: &Prepared, pieces: &[usize], done: Done) -> Result<Done, Error> {
-    let (Job::Coverage { radius, max_pairs, items, .. }, Done::Coverage(parts)) = (job, done) else {
+/// The results of the unsplit job from those of its [`split`] (`done`; `pieces` per item).
+pub fn join(pieces: &[Pieces], done: Done) -> Result<Done, Error> {
+    let Done::Coverage(parts) = done else {
         return Err(Error::Usage("a split coverage job came back with results of another stage".into()));
     };
-    if items.len() != pieces.len() || parts.len() != pieces.iter().sum::<usize>() {
-        return Err(Error::Usage(format!("a split coverage job came back with {} pieces for {} items", parts.len(), items.len())));
+    if parts.len() != pieces.iter().map(|p| p.count).sum::<usize>() {
+        return Err(Error::Usage(format!("a split coverage job came back with {} pieces for {} items", parts.len(), pieces.len())));
     }
     let mut parts = parts.into_iter();
-    let mut joined = Vec::with_capacity(items.len());
-    for (c, &p) in items.iter().zip(pieces) {
-        let mut covers: Vec<Cover> = parts.by_ref().take(p).flatten().collect();
-        if p > 1 {
-            // Piece k holds pairs k, k + p, …: back in the neighbour list's order (one entry
-            // per segment).
-            let near = prep.index.near(c.type_index, &c.sig, *radius, *max_pairs);
-            covers.sort_by_key(|(f, _, _)| near.iter().position(|x| x.1 == *f));
+    let mut joined = Vec::with_capacity(pieces.len());
+    for p in pieces {
+        let mut covers: Vec<Cover> = parts.by_ref().take(p.count).flatten().collect();
+        if p.count > 1 {
+            // Piece k holds pairs k, k + count, …: back in the neighbour list's order (one
+            // entry per segment).
+            covers.sort_by_key(|(f, _, _)| p.order.iter().position(|g| g == f));
         }
         joined.push(covers);
     }
@@ -85,14 +92,14 @@ mod tests {
         assert!(w.iter().all(|c| c.len() > 2), "each candidate covers a few segments: {:?}", w.iter().map(Vec::len).collect::<Vec<_>>());
         for want in [4, 12] {
             let (pieces_job, pieces) = split(&job, &prep, want).expect("fewer items than pieces");
-            assert!(pieces.iter().all(|&p| p > 1) && pieces_job.len() >= want, "{pieces:?}");
+            assert!(pieces.iter().all(|p| p.count > 1) && pieces_job.len() >= want, "{:?}", pieces.iter().map(|p| p.count).collect::<Vec<_>>());
             let c = 5.min(pieces_job.len());
             let parts = (0..c).map(|k| {
                 let s = pieces_job.shard(k, c);
                 s.run_range(&problem, Some(&prep), 0..s.len()).unwrap()
             }).collect();
             let merged = Done::interleave(&pieces_job, parts).unwrap();
-            let joined = join(&job, &prep, &pieces, merged).unwrap();
+            let joined = join(&pieces, merged).unwrap();
             assert!(joined.encode() == whole.encode(), "split {want} ways: not the registrations of the whole job");
         }
         assert!(split(&job, &prep, 3).is_none());

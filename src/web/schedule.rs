@@ -316,14 +316,11 @@ impl Mapper for WebMapper {
             let clock = Stopwatch::start();
             let stage = job.stage();
             let want = (self.helpers + 1) * PAIR_PIECES_PER_WORKER;
-            let split = if self.helpers == 0 { None } else { prep.and_then(|p| pairs::split(&job, p, want).map(|s| (p, s))) };
+            let split = if self.helpers == 0 { None } else { prep.and_then(|p| pairs::split(&job, p, want)) };
             let done = match split {
                 // A coverage round of few candidates (an own-fit fallback round): shared by
                 // pairs, as rayon's threads share it natively.
-                Some((p, (pieces_job, pieces))) => match self.run(problem, prep, pieces_job, progress, span).await {
-                    Ok(d) => pairs::join(&job, p, &pieces, d),
-                    Err(e) => Err(e),
-                },
+                Some((pieces_job, pieces)) => self.run(problem, prep, pieces_job, progress, span).await.and_then(|d| pairs::join(&pieces, d)),
                 None if self.helpers == 0 || job.len() < 2 => job.run_chunked(problem, prep, progress, span),
                 None => self.run(problem, prep, job, progress, span).await,
             };
